@@ -1,0 +1,23 @@
+# Regenerates "The implications of stochastic gas torques for asymmetric binaries in the LISA
+# band". Run from this directory: `snakemake --cores 2` (README.md).
+from snakemake.utils import min_version
+
+min_version("9.0")
+
+
+# The paper's config unless --configfile names another (config files are deep-merged, so a
+# small test config must not be merged into the paper's cases).
+if not workflow.config_settings.configfiles:
+
+    configfile: "config/config.yaml"
+
+
+include: "workflow/rules/common.smk"
+include: "workflow/rules/fluxes.smk"
+include: "workflow/rules/trajectories.smk"
+
+
+rule all:
+    input:
+        final_targets(),
+    default_target: True

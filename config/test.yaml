@@ -1,0 +1,45 @@
+# Small configuration whose whole DAG runs in well under a minute (used by tests/test_workflow.py).
+flux:
+  model: teukolsky
+  table: resources/fluxes/teukolsky_circular_equatorial.nc
+trajectory:
+  rtol: 1.0e-11
+  stop_offset: 1.0e-3
+  output_dt_s: 600.0
+cases:
+  short_powerlaw:
+    M1: 1.0e+6
+    q: 1.0e-3
+    a: 0.9
+    r0: 6.0
+    phi_S: 2.30
+    theta_S: 2.85
+    phi_K: 1.84
+    theta_K: 0.95
+    Phi0: 3.59
+    Sigma0: 1.8e+8
+    alpha: 0.03
+    Mach: 20.0
+    T_obs: 0.02
+    snr: 50.0
+    torque:
+      source: power_law
+      A: 1.0e-3
+      n: 4.0
+  short_type_II:
+    M1: 1.0e+6
+    q: 1.0e-3
+    a: 0.5
+    r0: 8.0
+    phi_S: 0.39
+    theta_S: 0.54
+    phi_K: 5.67
+    theta_K: 0.04
+    Phi0: 2.69
+    Sigma0: 4.6e+7
+    alpha: 0.01
+    Mach: 20.0
+    T_obs: 0.02
+    snr: 50.0
+    torque:
+      source: type_II

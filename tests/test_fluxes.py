@@ -1,0 +1,102 @@
+"""GW fluxes: 4PN series, the Teukolsky table and its numba spline (physics.md section 3)."""
+
+import math
+
+import numpy as np
+import pytest
+import xarray as xr
+from scipy.interpolate import RectBivariateSpline
+
+from conftest import TABLE
+from emrigas.fluxes import (bspline2d, edot_newtonian, edot_pn, edot_pn_ratio, r_of_x, x_of_r)
+from emrigas.orbits import omega_phi, r_isco
+
+
+def test_pn_newtonian_limit():
+    """Edot_PN -> 32/5 r^-5 as r -> infinity (quadrupole formula)."""
+    r = 1e5
+    assert edot_pn(0.5, r) == pytest.approx(6.4 * r**-5, rel=1e-4)
+    assert edot_pn_ratio(0.0, 1e8) == pytest.approx(1.0, abs=1e-7)
+
+
+def test_x_coordinate_roundtrip():
+    """x maps the ISCO to 0 and r_max to 1, and r_of_x inverts x_of_r."""
+    for a in (0.0, 0.9):
+        assert x_of_r(a, r_isco(a), 100.0) == pytest.approx(0.0, abs=1e-14)
+        assert x_of_r(a, 100.0, 100.0) == pytest.approx(1.0)
+        assert r_of_x(a, x_of_r(a, 12.3, 100.0), 100.0) == pytest.approx(12.3, rel=1e-13)
+
+
+def test_numba_bspline_equals_scipy():
+    """Exact-vs-fast: the numba tensor B-spline equals scipy's evaluation of the same spline."""
+    x = np.linspace(0, 1, 9)
+    y = np.linspace(0, 2, 11)
+    z = np.sin(3 * x[:, None]) * np.cos(y[None, :]) + x[:, None] * y[None, :] ** 2
+    sp = RectBivariateSpline(x, y, z, kx=5, ky=5, s=0)
+    tx, ty = sp.get_knots()
+    rng = np.random.default_rng(3)
+    for xi, yi in zip(rng.uniform(0, 1, 50), rng.uniform(0, 2, 50)):
+        assert bspline2d(tx, ty, sp.get_coeffs(), 5, 5, xi, yi) == pytest.approx(
+            float(sp.ev(xi, yi)), abs=1e-14)
+
+
+def test_table_provenance_and_convergence():
+    """The committed table records its source, and every point is l-converged to < 1e-7."""
+    with xr.open_dataset(TABLE) as ds:
+        assert "pybhpt" in ds.attrs["source"]
+        assert float(ds["tail_rel"].max()) < 1e-7
+        assert float(ds["a"].min()) == 0.0 and float(ds["a"].max()) >= 0.95
+        assert float(ds["r"].max()) >= 40.0
+        for v in ds.variables:
+            assert "units" in ds[v].attrs, v
+
+
+def test_schwarzschild_isco_flux(teukolsky_inf):
+    """a = 0, r = 6: Edot_inf = 9.3726e-4 (Teukolsky, e.g. Cutler, Kennefick & Poisson 1994)."""
+    assert teukolsky_inf.edot(0.0, 6.0) == pytest.approx(9.3726e-4, rel=1e-4)
+
+
+@pytest.mark.parametrize("a", [0.0, 0.35, 0.7, 0.9, 0.95])
+@pytest.mark.parametrize("r", [50.0, 70.0, 95.0])
+def test_table_matches_4pn_far_out(teukolsky, a, r):
+    """At r >= 50 the table agrees with 4PN within the PN truncation error.
+
+    The error of the O(v^8) series is bounded by the size of its last term, ~ 130 v^8 in
+    Edot / Edot_N (the v^8 coefficient including the log); the difference must also shrink
+    with r as the series predicts (v^9 scaling).
+    """
+    v = omega_phi(a, r) ** (1 / 3)
+    c8 = abs(-323105549467 / 3178375200 + 232597 * 0.5772156649 / 4410 - 1369 * math.pi**2 / 126
+             + 39931 * math.log(2) / 294 - 47385 * math.log(3) / 1568 + 232597 * math.log(v) / 4410)
+    ratio_tab = teukolsky.edot(a, r) / edot_newtonian(a, r)
+    assert abs(ratio_tab - edot_pn_ratio(a, r)) < c8 * v**8
+
+
+def test_table_is_smooth_across_blend(teukolsky):
+    """The table -> PN blend over [80, 100] M1 is continuous and monotone (no kinks)."""
+    r = np.linspace(60, 120, 601)
+    e = teukolsky.edot(np.full_like(r, 0.9), r)
+    assert np.all(np.diff(e) < 0)
+
+
+# Off-grid points: midway between Lobatto nodes in a, and radii including three within 0.01 M1
+# of the ISCO. Each is computed directly with pybhpt (slow: ~3-5 min on two cores in all).
+OFFGRID = [
+    (0.05, 6.5), (0.2, 30.0), (0.33, 4.9), (0.52, 11.0), (0.61, 3.7), (0.74, 60.0),
+    (0.83, 8.0), (0.93, 2.6), (0.3, None), (0.62, None), (0.9, None),
+]
+
+
+@pytest.mark.slow
+def test_table_against_direct_pybhpt(teukolsky, tmp_path):
+    """Spline of the table vs direct mode sums at >= 10 off-grid points: |rel err| <= 1e-6."""
+    from emrigas.teukolsky import compute_points, point_key
+
+    pts = [(a, r if r is not None else r_isco(a) + 0.007) for a, r in OFFGRID]
+    recs = compute_points(pts, tmp_path / "direct.jsonl", rel_tol=1e-9, workers=2)
+    errs = []
+    for a, r in pts:
+        rec = recs[point_key(a, r)]
+        direct = rec["Edot_inf"] + rec["Edot_hor"]
+        errs.append(abs(teukolsky.edot(a, r) / direct - 1))
+    assert max(errs) <= 1e-6, dict(zip(pts, errs))

@@ -1,0 +1,52 @@
+"""Kerr circular equatorial orbits (physics.md section 2; Bardeen, Press & Teukolsky 1972)."""
+
+import numpy as np
+import pytest
+
+from emrigas.orbits import angular_momentum, dL_dr, energy, omega_phi, r_isco
+
+
+def test_isco_known_values():
+    """r_isco(0) = 6 (Schwarzschild) and r_isco(0.9) = 2.320883; r_isco(a -> 1) -> 1."""
+    assert r_isco(0.0) == pytest.approx(6.0, abs=1e-12)
+    assert r_isco(0.9) == pytest.approx(2.320883, abs=5e-7)
+    assert r_isco(0.999999) < 1.02
+
+
+@pytest.mark.parametrize("a", [0.0, 0.3, 0.6, 0.9, 0.95])
+@pytest.mark.parametrize("r", [3.0, 6.5, 10.0, 40.0])
+def test_first_law_dE_dL_equals_Omega(a, r):
+    """dE/dL = Omega along the circular-orbit sequence (first law of binary mechanics)."""
+    if r <= r_isco(a):
+        pytest.skip("inside the ISCO")
+    h = 1e-5 * r
+    dE = (energy(a, r + h) - energy(a, r - h)) / (2 * h)
+    dL = (angular_momentum(a, r + h) - angular_momentum(a, r - h)) / (2 * h)
+    assert dE / dL == pytest.approx(omega_phi(a, r), rel=1e-8)
+
+
+@pytest.mark.parametrize("a", [0.0, 0.5, 0.9])
+@pytest.mark.parametrize("r", [2.5, 7.0, 15.0, 80.0])
+def test_dL_dr_matches_numerical_derivative(a, r):
+    """The closed-form dL/dr equals a 4th-order finite difference of L(r)."""
+    if r <= r_isco(a):
+        pytest.skip("inside the ISCO")
+    h = 1e-3
+    L = lambda x: angular_momentum(a, x)  # noqa: E731
+    fd = (-L(r + 2 * h) + 8 * L(r + h) - 8 * L(r - h) + L(r - 2 * h)) / (12 * h)
+    assert dL_dr(a, r) == pytest.approx(fd, rel=1e-9, abs=1e-12)
+
+
+@pytest.mark.parametrize("a", [0.0, 0.5, 0.9, 0.95])
+def test_dL_dr_vanishes_at_isco(a):
+    """The ISCO is the minimum of L(r): dL/dr = 0 there and > 0 outside."""
+    assert abs(dL_dr(a, r_isco(a))) < 1e-9
+    assert dL_dr(a, r_isco(a) + 0.01) > 0
+
+
+def test_newtonian_limit():
+    """At large r, E -> 1 - 1/(2r), L -> sqrt(r), Omega -> r^{-3/2}."""
+    r = 1e6
+    assert 1 - energy(0.7, r) == pytest.approx(0.5 / r, rel=1e-5)
+    assert angular_momentum(0.7, r) == pytest.approx(np.sqrt(r), rel=1e-5)
+    assert omega_phi(0.7, r) == pytest.approx(r**-1.5, rel=1e-8)

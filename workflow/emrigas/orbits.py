@@ -1,0 +1,51 @@
+r"""Circular, equatorial, prograde Kerr geodesics (Bardeen, Press & Teukolsky 1972).
+
+Units G = c = M1 = 1: radius ``r`` is Boyer-Lindquist r / M1, the spin ``a`` is a / M1 in
+[0, 1), energies and angular momenta are per unit secondary mass M2, ``Omega`` is d phi / d t.
+Formulas: ``shared/reference/physics.md`` section 2.
+
+Scalar kernels are ``@njit`` so the trajectory right-hand side can call them; they also accept
+numpy arrays (numba compiles an array specialisation on first use).
+"""
+
+import numpy as np
+from numba import njit
+
+
+@njit(cache=True)
+def r_isco(a):
+    """Radius of the prograde innermost stable circular orbit [M1] for spin ``a`` in [0, 1)."""
+    z1 = 1.0 + (1.0 - a * a) ** (1.0 / 3.0) * ((1.0 + a) ** (1.0 / 3.0) + (1.0 - a) ** (1.0 / 3.0))
+    z2 = np.sqrt(3.0 * a * a + z1 * z1)
+    return 3.0 + z2 - np.sqrt((3.0 - z1) * (3.0 + z1 + 2.0 * z2))
+
+
+@njit(cache=True)
+def omega_phi(a, r):
+    """Orbital angular frequency d phi / d t [1/M1]: Omega = 1 / (r^{3/2} + a)."""
+    return 1.0 / (r * np.sqrt(r) + a)
+
+
+@njit(cache=True)
+def energy(a, r):
+    """Specific orbital energy E [dimensionless, per unit M2]."""
+    x = r**-1.5
+    return (1.0 - 2.0 / r + a * x) / np.sqrt(1.0 - 3.0 / r + 2.0 * a * x)
+
+
+@njit(cache=True)
+def angular_momentum(a, r):
+    """Specific orbital angular momentum L [M1, per unit M2]."""
+    x = r**-1.5
+    return np.sqrt(r) * (1.0 - 2.0 * a * x + a * a / (r * r)) / np.sqrt(1.0 - 3.0 / r + 2.0 * a * x)
+
+
+@njit(cache=True)
+def dL_dr(a, r):
+    """Radial derivative of L [dimensionless]; it vanishes at r_isco and is positive outside."""
+    sr = np.sqrt(r)
+    num = -3.0 * a * a * a + a * a * (8.0 - 3.0 * r) * sr + (r - 6.0) * r * r * sr \
+        + 3.0 * a * r * (3.0 * r - 2.0)
+    b = 2.0 * a + (r - 3.0) * sr
+    den = 2.0 * b * np.sqrt(b) * r * sr * np.sqrt(sr)
+    return num / den

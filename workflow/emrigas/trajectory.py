@@ -1,0 +1,262 @@
+r"""Adiabatic inspiral of a circular equatorial orbit under GW fluxes plus a disk torque.
+
+Equations (``physics.md`` section 4; t and r in units of M1, per unit M2):
+
+    dr/dt       = (Ldot_GW + Ldot_env) / (dL/dr),   Ldot_GW = -q Edot(a, r) / Omega,
+    dPhi_phi/dt = Omega(a, r).
+
+Integrated with an adaptive explicit Runge-Kutta method of order 8 (Dormand & Prince's DOP853,
+Hairer, Norsett & Wanner, *Solving ODEs I*, Sec. II.10) written in numba, with its 7th-order
+dense output so that r and Phi_phi are returned on any caller-chosen time grid without
+shortening the steps. The Butcher coefficients are read from scipy's table (no copy here).
+
+The inspiral ends at T_obs or when r reaches r_stop = r_isco + stop_offset (dL/dr -> 0 at the
+ISCO, where the adiabatic approximation ends; the paper ignores the plunge). The stopping time
+is located by bisection on the dense output. Phi_phi reaches 1e5-1e6 rad; with the default
+rtol = 1e-10 case 1's final phase moves by ~5e-6 rad when the tolerances shrink 100x
+(``tests/test_trajectory.py`` checks <= 1e-3 rad for a 10x change).
+"""
+
+from dataclasses import dataclass
+
+import numpy as np
+from numba import njit
+from scipy.integrate._ivp import dop853_coefficients as _dop
+
+from .constants import MTSUN_SI, YRSID_SI
+from .fluxes import edot_at_spin, flux_at_spin
+from .orbits import dL_dr, omega_phi, r_isco
+from .torques import ldot_env
+
+_NS = _dop.N_STAGES  # 12 stages, 13th is the FSAL derivative
+_A = np.ascontiguousarray(_dop.A)
+_B = np.ascontiguousarray(_dop.B)
+_C = np.ascontiguousarray(_dop.C)
+_E3 = np.ascontiguousarray(_dop.E3)
+_E5 = np.ascontiguousarray(_dop.E5)
+_D = np.ascontiguousarray(_dop.D)
+
+STATUS_T_OBS = 0  # reached the end of the observation
+STATUS_ISCO = 1  # reached r_stop just outside the ISCO
+STATUS_MAX_STEPS = 2
+
+
+@njit(cache=True)
+def rhs(r, a, q, fk, ty, cx, k, r_max, pre, work, tk, tp, tb, tc):
+    """(dr/dt, dPhi_phi/dt) of the inspiral at radius r [M1]; flux from ``flux_at_spin``."""
+    om = omega_phi(a, r)
+    ldot_gw = -q * edot_at_spin(a, r, fk, ty, cx, k, r_max, pre, work) / om
+    return (ldot_gw + ldot_env(a, r, q, tk, tp, tb, tc)) / dL_dr(a, r), om
+
+
+@njit(cache=True)
+def _dense(F, y_old, x, comp):
+    y = 0.0
+    for i in range(F.shape[0]):
+        y += F[F.shape[0] - 1 - i, comp]
+        y *= x if i % 2 == 0 else 1.0 - x
+    return y + y_old[comp]
+
+
+@njit(cache=True)
+def _integrate(r0, phi0, t_max, r_stop, rtol, atol_r, atol_phi, max_steps, t_out,
+               a, q, fk, tx, ty, c, k, r_max, tk, tp, tb, tc):
+    n_out = t_out.size
+    r_out = np.full(n_out, np.nan)
+    p_out = np.full(n_out, np.nan)
+    K = np.zeros((16, 2))
+    F = np.zeros((7, 2))
+    y = np.array([r0, phi0])
+    y_new = np.empty(2)
+    ys = np.empty(2)
+    atol = np.array([atol_r, atol_phi])
+    t = 0.0
+    cx, pre = flux_at_spin(a, fk, tx, ty, c, k, r_max)
+    work = np.empty(3 * (k + 1))
+    K[0, 0], K[0, 1] = rhs(y[0], a, q, fk, ty, cx, k, r_max, pre, work, tk, tp, tb, tc)
+    h = min(1e-3 * abs(r0 / K[0, 0]), 0.1 * t_max)
+    j = 0
+    while j < n_out and t_out[j] <= t:
+        r_out[j], p_out[j] = y[0], y[1]
+        j += 1
+    status = STATUS_MAX_STEPS
+    n_steps = 0
+    t_end = t
+    while n_steps < max_steps:
+        h = min(h, t_max - t)
+        for s in range(1, _NS):
+            ys[:] = y
+            for m in range(s):
+                ys += h * _A[s, m] * K[m]
+            K[s, 0], K[s, 1] = rhs(ys[0], a, q, fk, ty, cx, k, r_max, pre, work, tk, tp, tb, tc)
+        y_new[:] = y
+        for m in range(_NS):
+            y_new += h * _B[m] * K[m]
+        K[_NS, 0], K[_NS, 1] = rhs(y_new[0], a, q, fk, ty, cx, k, r_max, pre, work, tk, tp, tb, tc)
+        e5sq = 0.0
+        e3sq = 0.0
+        for comp in range(2):
+            e5 = 0.0
+            e3 = 0.0
+            for m in range(_NS + 1):
+                e5 += _E5[m] * K[m, comp]
+                e3 += _E3[m] * K[m, comp]
+            sc = atol[comp] + rtol * max(abs(y[comp]), abs(y_new[comp]))
+            e5sq += (e5 / sc) ** 2
+            e3sq += (e3 / sc) ** 2
+        if e5sq == 0.0 and e3sq == 0.0:
+            err = 0.0
+        else:
+            err = abs(h) * e5sq / np.sqrt((e5sq + 0.01 * e3sq) * 2.0)
+        if not np.isfinite(err) or not np.isfinite(y_new[0]) or y_new[0] <= 0.0:
+            h *= 0.25  # a stage fell inside the ISCO region where the RHS is undefined
+            continue
+        if err > 1.0:
+            h *= max(0.2, 0.9 * err**-0.125)
+            continue
+        n_steps += 1
+        t_new = t + h
+        crossed = y_new[0] <= r_stop
+        need_dense = crossed or (j < n_out and t_out[j] <= t_new)
+        if need_dense:
+            for s in range(_NS + 1, 16):
+                ys[:] = y
+                for m in range(s):
+                    ys += h * _A[s, m] * K[m]
+                K[s, 0], K[s, 1] = rhs(ys[0], a, q, fk, ty, cx, k, r_max, pre, work, tk, tp, tb, tc)
+            for comp in range(2):
+                dy = y_new[comp] - y[comp]
+                F[0, comp] = dy
+                F[1, comp] = h * K[0, comp] - dy
+                F[2, comp] = 2.0 * dy - h * (K[_NS, comp] + K[0, comp])
+                for p in range(4):
+                    acc = 0.0
+                    for m in range(16):
+                        acc += _D[p, m] * K[m, comp]
+                    F[3 + p, comp] = h * acc
+        theta_end = 1.0
+        if crossed:
+            lo, hi = 0.0, 1.0
+            for _ in range(60):
+                mid = 0.5 * (lo + hi)
+                if _dense(F, y, mid, 0) > r_stop:
+                    lo = mid
+                else:
+                    hi = mid
+            theta_end = hi
+        t_stop = t + theta_end * h
+        while j < n_out and t_out[j] <= t_stop:
+            x = (t_out[j] - t) / h
+            r_out[j] = _dense(F, y, x, 0)
+            p_out[j] = _dense(F, y, x, 1)
+            j += 1
+        if crossed:
+            t_end = t_stop
+            r_end = _dense(F, y, theta_end, 0)
+            y[1] = _dense(F, y, theta_end, 1)
+            y[0] = r_end
+            status = STATUS_ISCO
+            break
+        t = t_new
+        y[:] = y_new
+        K[0, 0], K[0, 1] = K[_NS, 0], K[_NS, 1]
+        t_end = t
+        if t >= t_max:
+            status = STATUS_T_OBS
+            break
+        h *= min(10.0, 0.9 * err**-0.125) if err > 0.0 else 10.0
+    return r_out, p_out, t_end, y[0], y[1], status, n_steps
+
+
+@dataclass(frozen=True)
+class Inspiral:
+    """An integrated inspiral. Times in s, radii in M1, phases in rad."""
+
+    t_s: np.ndarray  # the requested output grid
+    r: np.ndarray  # r(t) on t_s; NaN after t_end_s
+    phi_phi: np.ndarray  # Phi_phi(t) on t_s; NaN after t_end_s
+    t_end_s: float  # when the integration stopped
+    r_end: float
+    phi_end: float
+    plunged: bool  # True if it stopped at r_stop (just outside the ISCO), not at T_obs
+    r_stop: float
+    n_steps: int
+
+
+def integrate_inspiral(m1_msun, q, a, r0, phi0, t_obs_s, flux, torque, t_out_s=None,
+                       rtol=1e-10, atol_r=1e-11, atol_phi=1e-7, stop_offset=1e-3,
+                       max_steps=1_000_000):
+    """Evolve r and Phi_phi from r0 until T_obs or r_isco + stop_offset.
+
+    Parameters
+    ----------
+    m1_msun : float            primary mass [Msun] (only converts seconds <-> M1)
+    q : float                  mass ratio M2/M1
+    a : float                  spin a/M1 in [0, 1)
+    r0, phi0 : float           initial radius [M1] and azimuthal phase [rad]
+    t_obs_s : float            observation time [s]
+    flux : fluxes.FluxModel    GW flux model
+    torque : torques.TorqueModel
+    t_out_s : array, optional  increasing output times [s] (default: none, endpoints only)
+    rtol, atol_r, atol_phi     local error tolerances of the DOP853 controller
+    stop_offset : float        stop at r = r_isco(a) + stop_offset [M1]
+    """
+    m_s = m1_msun * MTSUN_SI
+    t_out = np.zeros(0) if t_out_s is None else np.ascontiguousarray(t_out_s, float) / m_s
+    r_stop = r_isco(a) + stop_offset
+    if not r0 > r_stop:
+        raise ValueError(f"r0 = {r0} must exceed r_isco + stop_offset = {r_stop}")
+    r_out, p_out, t_end, r_end, p_end, status, n_steps = _integrate(
+        float(r0), float(phi0), float(t_obs_s) / m_s, r_stop, rtol, atol_r, atol_phi,
+        max_steps, t_out, float(a), float(q), *flux.args, *torque.args)
+    if status == STATUS_MAX_STEPS:
+        raise RuntimeError(f"inspiral not finished after {max_steps} steps (t = {t_end * m_s} s)")
+    return Inspiral(t_out * m_s, r_out, p_out, t_end * m_s, r_end, p_end,
+                    status == STATUS_ISCO, r_stop, n_steps)
+
+
+def inspiral_dataset(ins, case, flux, torque):
+    """xarray Dataset of an inspiral: t [s], r [M1], Phi_phi [rad] and its physical inputs."""
+    import xarray as xr
+
+    ok = np.isfinite(ins.r)
+    ds = xr.Dataset(
+        {
+            "r": ("t", ins.r[ok], {"units": "M1", "long_name": "Boyer-Lindquist radius r / M1"}),
+            "Phi_phi": ("t", ins.phi_phi[ok], {"units": "rad", "long_name": "azimuthal phase"}),
+        },
+        coords={"t": ("t", ins.t_s[ok], {"units": "s", "long_name": "time since r = r0"})},
+    )
+    ds.attrs.update({k: v for k, v in case.items() if k != "torque"})
+    ds.attrs.update({
+        "units_of_inputs": "M1 [Msun], r0 [M1], angles [rad], Sigma0 [kg m^-2], T_obs [yr]",
+        "torque_source": case["torque"]["source"],
+        "torque_model": torque.label,
+        "torque_config": case["torque"],
+        "flux_model": flux.source,
+        "t_end_s": ins.t_end_s,
+        "r_end": ins.r_end,
+        "Phi_phi_end": ins.phi_end,
+        "plunged": ins.plunged,
+        "r_stop": ins.r_stop,
+        "t_end_over_T_obs": ins.t_end_s / (case["T_obs"] * YRSID_SI),
+        "n_steps": ins.n_steps,
+    })
+    return ds
+
+
+def run_case(case, flux, torque, traj_cfg, output_dt_s=None, until_plunge=False):
+    """Integrate a case config's inspiral on a uniform grid of cadence ``output_dt_s`` [s].
+
+    The output grid spans [0, T_obs]. With ``until_plunge`` the integration goes on past T_obs
+    (up to 10 T_obs) until the ISCO, so that ``t_end_s`` is the plunge time.
+    """
+    t_obs_s = case["T_obs"] * YRSID_SI
+    dt = traj_cfg.get("output_dt_s", 3600.0) if output_dt_s is None else output_dt_s
+    t_out = np.arange(0.0, t_obs_s + 0.5 * dt, dt)
+    t_out = t_out[t_out <= t_obs_s]
+    t_max = 10.0 * t_obs_s if until_plunge else t_obs_s
+    tolerances = {k: traj_cfg[k] for k in ("rtol", "atol_r", "atol_phi", "stop_offset")
+                  if k in traj_cfg}
+    return integrate_inspiral(case["M1"], case["q"], case["a"], case["r0"], case["Phi0"], t_max,
+                              flux, torque, t_out_s=t_out, **tolerances)
