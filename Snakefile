@@ -14,6 +14,7 @@ if not workflow.config_settings.configfiles:
 
 include: "workflow/rules/common.smk"
 include: "workflow/rules/fluxes.smk"
+include: "workflow/rules/torques.smk"
 include: "workflow/rules/trajectories.smk"
 
 

@@ -12,7 +12,7 @@ flux:
   table: resources/fluxes/teukolsky_circular_equatorial.nc
   # grid of the committed table; only the flux_table target (see README) uses these
   grid:
-    n_spin: 9
+    n_spin: 17
     n_x: 25
     a_max: 0.95
     r_max: 100.0
@@ -25,6 +25,28 @@ trajectory:
   atol_phi: 1.0e-7            # absolute tolerance on Phi_phi [rad]
   stop_offset: 1.0e-3         # stop at r_isco(a) + stop_offset [M1]
   output_dt_s: 3600.0         # cadence of results/{case}/injection/trajectory.nc [s]
+  torque_margin: 1.0          # tabulated torques cover [r_isco, r0 + torque_margin] [M1]
+
+# Torque tables, one per hydrodynamic simulation of Derdzinski et al. (2021). Those series are
+# not public: until someone supplies them, each table is a SURROGATE drawn by the
+# surrogate_torque_table rule from the `surrogate` parameters (model: workflow/emrigas/surrogate.py;
+# wavenumbers in cycles per inner-edge radius: 2321 corresponds to M1 k_r = 1e3 for a = 0.9).
+# To use a real series, replace `surrogate:` by `file: resources/torques/<name>.nc` (or .csv);
+# nothing else changes. The noise amplitudes are our assumption: the paper only says the
+# fluctuations of cases 2 and 3 dominate their mean and are of similar size.
+torque_tables:
+  q1e-4_alpha0.01:
+    simulation: {q: 1.0e-4, alpha: 0.01, Mach: 20.0, sigma_slope: -0.5}
+    surrogate: {mean: 0.28, drift: 0.5, osc_rms: 0.03, k_peak: 2321.0, peak_width: 0.1,
+                noise_rms: 0.0, k_max: 2321.0, rho_max: 7.5, n_samples: 65001, seed: 2021001}
+  q1e-3_alpha0.03:
+    simulation: {q: 1.0e-3, alpha: 0.03, Mach: 20.0, sigma_slope: -0.5}
+    surrogate: {mean: -0.22, drift: 0.3, osc_rms: 0.0, k_peak: 2321.0, peak_width: 0.1,
+                noise_rms: 1.0, k_max: 2321.0, rho_max: 7.5, n_samples: 65001, seed: 2021002}
+  q1e-3_alpha0.01:
+    simulation: {q: 1.0e-3, alpha: 0.01, Mach: 20.0, sigma_slope: -0.5}
+    surrogate: {mean: -0.015, drift: 0.3, osc_rms: 0.0, k_peak: 2321.0, peak_width: 0.1,
+                noise_rms: 1.0, k_max: 2321.0, rho_max: 7.5, n_samples: 65001, seed: 2021003}
 
 # Filled by the waveform and inference issues.
 noise:
@@ -48,10 +70,9 @@ cases:
     Mach: 20.0
     T_obs: 4.0
     snr: 100.0
-    # Interim: the analytic Type I torque of Eq. 1 until the torque tables (simulation or
-    # surrogate, next issue) are wired in; then source becomes "table".
     torque:
-      source: type_I
+      source: table
+      table: q1e-4_alpha0.01
   case2:
     M1: 1.0e+6
     q: 1.0e-3
@@ -68,7 +89,8 @@ cases:
     T_obs: 0.2
     snr: 200.0
     torque:
-      source: type_I
+      source: table
+      table: q1e-3_alpha0.03
   case3:
     M1: 2.0e+7
     q: 1.0e-3
@@ -85,9 +107,10 @@ cases:
     T_obs: 4.0
     snr: 100.0
     torque:
-      source: type_I
+      source: table
+      table: q1e-3_alpha0.01
   # Case 2 injected with the power law whose amplitude equals the simulated average torque
-  # (paper Fig. 5). A is the paper's quoted average until the torque-table stage derives it.
+  # (paper Fig. 5): A = "expected" takes A_expected of case2's preprocessed torque table.
   case2_analytic:
     M1: 1.0e+6
     q: 1.0e-3
@@ -105,5 +128,6 @@ cases:
     snr: 200.0
     torque:
       source: power_law
-      A: -9.0e-5
+      A: expected
+      matched_to: case2
       n: 4.0

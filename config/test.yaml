@@ -6,7 +6,30 @@ trajectory:
   rtol: 1.0e-11
   stop_offset: 1.0e-3
   output_dt_s: 600.0
+torque_tables:
+  tiny_surrogate:
+    simulation: {q: 1.0e-3, alpha: 0.03, Mach: 20.0, sigma_slope: -0.5}
+    surrogate: {mean: -0.22, drift: 0.3, osc_rms: 0.05, k_peak: 200.0, peak_width: 0.1,
+                noise_rms: 1.0, k_max: 200.0, rho_max: 4.0, n_samples: 4001, seed: 11}
 cases:
+  short_table:
+    M1: 1.0e+6
+    q: 1.0e-3
+    a: 0.9
+    r0: 6.0
+    phi_S: 2.30
+    theta_S: 2.85
+    phi_K: 1.84
+    theta_K: 0.95
+    Phi0: 3.59
+    Sigma0: 1.8e+8
+    alpha: 0.03
+    Mach: 20.0
+    T_obs: 0.02
+    snr: 50.0
+    torque:
+      source: table
+      table: tiny_surrogate
   short_powerlaw:
     M1: 1.0e+6
     q: 1.0e-3
@@ -24,7 +47,8 @@ cases:
     snr: 50.0
     torque:
       source: power_law
-      A: 1.0e-3
+      A: expected
+      matched_to: short_table
       n: 4.0
   short_type_II:
     M1: 1.0e+6

@@ -67,4 +67,5 @@ def test_pn_flux_allows_any_subextremal_spin(paper_config, root):
     cfg = copy.deepcopy(paper_config)
     cfg["flux"]["model"] = "pn"
     cfg["cases"]["case1"]["a"] = 0.99
+    cfg["cases"]["case1"]["torque"] = {"source": "none"}  # its surrogate table is sized for a = 0.9
     check(cfg, root)

@@ -72,18 +72,21 @@ def test_table_matches_4pn_far_out(teukolsky, a, r):
     assert abs(ratio_tab - edot_pn_ratio(a, r)) < c8 * v**8
 
 
-def test_table_is_smooth_across_blend(teukolsky):
-    """The table -> PN blend over [80, 100] M1 is continuous and monotone (no kinks)."""
-    r = np.linspace(60, 120, 601)
+def test_flux_continuous_and_monotone_across_table_edge(teukolsky):
+    """Past r_max = 100 M1 the flux continues as 4PN plus the decaying edge offset: no jump at
+    r_max, and Edot keeps falling with r."""
+    r = np.linspace(60, 140, 801)
     e = teukolsky.edot(np.full_like(r, 0.9), r)
     assert np.all(np.diff(e) < 0)
+    below, above = teukolsky.edot(0.9, 100.0 * (1 - 1e-12)), teukolsky.edot(0.9, 100.0 * (1 + 1e-12))
+    assert above == pytest.approx(below, rel=1e-9)
 
 
-# Off-grid points: midway between Lobatto nodes in a, and radii including three within 0.01 M1
-# of the ISCO. Each is computed directly with pybhpt (slow: ~3-5 min on two cores in all).
+# Off-grid points: midway between table nodes in a, and radii including three within 0.01 M1
+# of the ISCO. Each is computed directly with pybhpt (slow: ~5 min on two cores in all).
 OFFGRID = [
-    (0.05, 6.5), (0.2, 30.0), (0.33, 4.9), (0.52, 11.0), (0.61, 3.7), (0.74, 60.0),
-    (0.83, 8.0), (0.93, 2.6), (0.3, None), (0.62, None), (0.9, None),
+    (0.05, 6.5), (0.2, 30.0), (0.33, 4.9), (0.52, 11.0), (0.70, 60.0),
+    (0.83, 8.0), (0.93, 2.6), (0.61, 4.1), (0.25, None), (0.62, None), (0.9, None),
 ]
 
 
@@ -93,7 +96,7 @@ def test_table_against_direct_pybhpt(teukolsky, tmp_path):
     from emrigas.teukolsky import compute_points, point_key
 
     pts = [(a, r if r is not None else r_isco(a) + 0.007) for a, r in OFFGRID]
-    recs = compute_points(pts, tmp_path / "direct.jsonl", rel_tol=1e-9, workers=2)
+    recs = compute_points(pts, tmp_path / "direct.jsonl", rel_tol=1e-8, workers=2)
     errs = []
     for a, r in pts:
         rec = recs[point_key(a, r)]

@@ -12,7 +12,7 @@ def test_units_required_and_provenance(tmp_path):
                     coords={"t": ("t", np.arange(3.0), {"units": "s"})})
     path = write_netcdf(ds, tmp_path / "ok.nc", config={"q": 1e-3}, inputs={"table": "x.nc"})
     with xr.open_dataset(path) as back:
-        for key in ("code_version", "git_commit", "created_utc", "config_json", "inputs_json"):
+        for key in ("code_version", "git_commit", "config_json", "inputs_json"):
             assert key in back.attrs
         assert back["r"].attrs["units"] == "M1"
 

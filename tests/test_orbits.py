@@ -14,11 +14,11 @@ def test_isco_known_values():
 
 
 @pytest.mark.parametrize("a", [0.0, 0.3, 0.6, 0.9, 0.95])
-@pytest.mark.parametrize("r", [3.0, 6.5, 10.0, 40.0])
-def test_first_law_dE_dL_equals_Omega(a, r):
-    """dE/dL = Omega along the circular-orbit sequence (first law of binary mechanics)."""
-    if r <= r_isco(a):
-        pytest.skip("inside the ISCO")
+@pytest.mark.parametrize("dr", [0.3, 4.0, 8.0, 40.0])
+def test_first_law_dE_dL_equals_Omega(a, dr):
+    """dE/dL = Omega along the circular-orbit sequence (first law of binary mechanics),
+    at r = r_isco(a) + dr."""
+    r = r_isco(a) + dr
     h = 1e-5 * r
     dE = (energy(a, r + h) - energy(a, r - h)) / (2 * h)
     dL = (angular_momentum(a, r + h) - angular_momentum(a, r - h)) / (2 * h)
@@ -26,11 +26,10 @@ def test_first_law_dE_dL_equals_Omega(a, r):
 
 
 @pytest.mark.parametrize("a", [0.0, 0.5, 0.9])
-@pytest.mark.parametrize("r", [2.5, 7.0, 15.0, 80.0])
-def test_dL_dr_matches_numerical_derivative(a, r):
-    """The closed-form dL/dr equals a 4th-order finite difference of L(r)."""
-    if r <= r_isco(a):
-        pytest.skip("inside the ISCO")
+@pytest.mark.parametrize("dr", [0.2, 1.0, 9.0, 75.0])
+def test_dL_dr_matches_numerical_derivative(a, dr):
+    """The closed-form dL/dr equals a 4th-order finite difference of L(r), r = r_isco + dr."""
+    r = r_isco(a) + dr
     h = 1e-3
     L = lambda x: angular_momentum(a, x)  # noqa: E731
     fd = (-L(r + 2 * h) + 8 * L(r + h) - 8 * L(r - h) + L(r - 2 * h)) / (12 * h)

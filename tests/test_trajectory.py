@@ -37,10 +37,11 @@ def test_dense_output_matches_stepping_to_each_time(teukolsky):
     """r(t), Phi(t) on a grid from dense output equal integrations stopped at those times."""
     m1, q, a, r0 = 1e6, 1e-3, 0.7, 9.0
     grid = np.linspace(0, 0.01 * YRSID_SI, 7)
+    tight = dict(rtol=1e-13, atol_r=1e-14, atol_phi=1e-9)  # so the check is of the interpolant
     ins = integrate_inspiral(m1, q, a, r0, 1.0, grid[-1], teukolsky, TorqueModel.none(),
-                             t_out_s=grid)
+                             t_out_s=grid, **tight)
     for t, r, p in zip(grid[1:], ins.r[1:], ins.phi_phi[1:]):
-        ref = integrate_inspiral(m1, q, a, r0, 1.0, t, teukolsky, TorqueModel.none())
+        ref = integrate_inspiral(m1, q, a, r0, 1.0, t, teukolsky, TorqueModel.none(), **tight)
         assert r == pytest.approx(ref.r_end, rel=1e-11)
         assert p == pytest.approx(ref.phi_end, abs=1e-6)
 

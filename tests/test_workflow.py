@@ -5,10 +5,10 @@ import os
 import shutil
 import subprocess
 import sys
-from pathlib import Path
 
 import pytest
 import xarray as xr
+import yaml
 
 from conftest import ROOT
 
@@ -48,7 +48,7 @@ def test_test_config_dag_runs_end_to_end(tmp_path):
     work = _copy_workflow(tmp_path)
     res = _run(["--cores", "2", "--configfile", "config/test.yaml"], work)
     assert res.returncode == 0, res.stdout + res.stderr
-    for case in ("short_powerlaw", "short_type_II"):
+    for case in ("short_table", "short_powerlaw", "short_type_II"):
         for kind in ("injection", "vacuum"):
             with xr.open_dataset(work / f"results/{case}/{kind}/trajectory.nc") as ds:
                 assert ds["t"].attrs["units"] == "s"
@@ -59,7 +59,13 @@ def test_test_config_dag_runs_end_to_end(tmp_path):
                     assert key in ds.attrs
                 assert ds.sizes["t"] > 10
     table = (work / "results/checks/vacuum_plunge.csv").read_text().splitlines()
-    assert table[0].startswith("case,") and len(table) == 3
+    assert table[0].startswith("case,") and len(table) == 4
+    with xr.open_dataset(work / "results/torques/short_table.nc") as ds:
+        assert ds.attrs["source"] == "surrogate"
+        a_expected = ds.attrs["A_expected"]
+    with xr.open_dataset(work / "results/short_powerlaw/injection/trajectory.nc") as ds:
+        assert f"A={a_expected:g}" in ds.attrs["torque_model"]
+    assert (work / "results/paper/figures/torques.png").stat().st_size > 10_000
     assert (work / "logs/injection_trajectory/short_powerlaw.log").exists()
     assert (work / "benchmarks/rules/injection_trajectory/short_powerlaw.tsv").exists()
 
@@ -67,8 +73,9 @@ def test_test_config_dag_runs_end_to_end(tmp_path):
 def test_bad_config_fails_before_any_job(tmp_path):
     """A config error stops `snakemake` at DAG construction, naming the key; nothing is written."""
     work = _copy_workflow(tmp_path)
-    bad = (work / "config/test.yaml").read_text().replace("q: 1.0e-3", "q: 1.5", 1)
-    Path(work / "config/bad.yaml").write_text(bad)
+    cfg = yaml.safe_load((work / "config/test.yaml").read_text())
+    cfg["cases"]["short_powerlaw"]["q"] = 1.5
+    (work / "config/bad.yaml").write_text(yaml.safe_dump(cfg))
     res = _run(["--cores", "2", "--configfile", "config/bad.yaml"], work)
     assert res.returncode != 0
     assert "cases.short_powerlaw.q" in res.stdout + res.stderr

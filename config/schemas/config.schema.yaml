@@ -41,6 +41,15 @@ properties:
                     description: "stop at r_isco + stop_offset [M1]"}
       output_dt_s: {type: number, exclusiveMinimum: 0, default: 3600.0,
                     description: "cadence of the stored trajectory [s]"}
+      torque_margin: {type: number, minimum: 0, default: 1.0,
+                      description: "tabulated torques are resampled on [r_isco, r0 + torque_margin] [M1]"}
+  torque_tables:
+    type: object
+    description: >
+      Torque tables, one per hydrodynamic simulation: a real series (file) or a surrogate
+      drawn from the stochastic model of workflow/emrigas/surrogate.py.
+    propertyNames: {pattern: "^[A-Za-z0-9][A-Za-z0-9_.+-]*$"}
+    additionalProperties: {$ref: "#/$defs/torque_table"}
   noise:
     type: object
     description: Detector noise settings (waveform issue).
@@ -84,11 +93,55 @@ $defs:
               Injected disk torque: none, power_law (A, n; Eq. 6), type_I (Eq. 1), type_II
               (Eq. 2) or table (simulated or surrogate series, torque-table issue).
             enum: [none, power_law, type_I, type_II, table]
-          A: {type: number, minimum: -1, maximum: 1, description: "power-law amplitude (A > 0 inward)"}
+          A:
+            description: >
+              power-law amplitude (A > 0 inward), or "expected": A_expected of the torque table
+              of the case named by matched_to
+            oneOf:
+              - {type: number, minimum: -1, maximum: 1}
+              - {const: expected}
           n: {type: number, minimum: -10, maximum: 20, description: "power-law slope"}
-          table: {type: string, description: "torque table name in resources/torques/"}
+          matched_to: {type: string, description: "case whose table gives A when A is expected"}
+          table: {type: string, description: "name of a torque_tables entry"}
         allOf:
           - if: {properties: {source: {const: power_law}}}
             then: {required: [A, n]}
           - if: {properties: {source: {const: table}}}
             then: {required: [table]}
+          - if: {properties: {A: {const: expected}}, required: [A]}
+            then: {required: [matched_to]}
+  torque_table:
+    type: object
+    additionalProperties: false
+    required: [simulation]
+    oneOf:
+      - required: [file]
+      - required: [surrogate]
+    properties:
+      file: {type: string, description: "a real series: netCDF or CSV in the resources/torques/ format"}
+      simulation:
+        type: object
+        additionalProperties: false
+        required: [q, alpha, Mach, sigma_slope]
+        description: the simulation this table belongs to
+        properties:
+          q: {type: number, exclusiveMinimum: 0, exclusiveMaximum: 1}
+          alpha: {type: number, exclusiveMinimum: 0, maximum: 1}
+          Mach: {type: number, exclusiveMinimum: 1}
+          sigma_slope: {type: number}
+      surrogate:
+        type: object
+        additionalProperties: false
+        required: [mean, drift, osc_rms, k_peak, peak_width, noise_rms, k_max, rho_max, n_samples, seed]
+        description: SURROGATE model parameters (workflow/emrigas/surrogate.py)
+        properties:
+          mean: {type: number, description: "ratio to Type I averaged over the range"}
+          drift: {type: number, minimum: -1, maximum: 1, description: "fractional drift of the mean"}
+          osc_rms: {type: number, minimum: 0, description: "rms of the quasi-periodic component"}
+          k_peak: {type: number, exclusiveMinimum: 0, description: "oscillation peak [cycles per inner-edge radius]"}
+          peak_width: {type: number, exclusiveMinimum: 0, description: "relative width of the peak"}
+          noise_rms: {type: number, minimum: 0, description: "rms of the flat-spectrum noise"}
+          k_max: {type: number, exclusiveMinimum: 0, description: "noise band edge [cycles per inner-edge radius]"}
+          rho_max: {type: number, exclusiveMinimum: 1, description: "outer radius / inner-edge radius"}
+          n_samples: {type: integer, minimum: 16, maximum: 2000000, description: "samples of the series"}
+          seed: {type: integer, minimum: 0, description: "numpy default_rng seed"}

@@ -8,9 +8,12 @@ asymmetric binaries in the LISA band". One module per concept:
 ``teukolsky``   the pybhpt mode-sum driver that builds the Teukolsky flux table
 ``fluxes``      GW energy fluxes: 4PN series and the tabulated Teukolsky flux
 ``torques``     gas torques: power-law template (Eq. 6), Type I (Eq. 1), Type II (Eq. 2), tabulated
+``surrogate``   the seeded stochastic model of SURROGATE torque series
+``torque_tables`` torque-table format, validation and mapping onto a Kerr inspiral
 ``trajectory``  adiabatic inspiral r(t), Phi_phi(t) with an adaptive Dormand-Prince 8(5,3) integrator
 ``config``      physical validation of the workflow configuration
 ``io``          netCDF writing with units and provenance
+``plotting``    the paper's figures from the workflow's netCDF products
 """
 
 import hashlib

@@ -72,6 +72,7 @@ def validate_config(config, schema_path, root="."):
             problems.append(f"config key flux.table: file {table} does not exist")
         else:
             a_range = flux_table_spin_range(table)
+    problems += _torque_table_problems(config, root)
     stop = config.get("trajectory", {}).get("stop_offset", 1e-3)
     for name, case in config["cases"].items():
         a = case["a"]
@@ -85,3 +86,52 @@ def validate_config(config, schema_path, root="."):
                             f"r_isco(a={a}) + trajectory.stop_offset = {r_min:.6f} M1")
     if problems:
         raise ConfigError("invalid configuration:\n  " + "\n  ".join(problems))
+
+
+def _torque_table_problems(config, root):
+    """Cross-references of torque tables and cases, and the format and coverage of real tables."""
+    from .torque_tables import TorqueTableError, mapped_radius, read_table
+
+    problems = []
+    tables = config.get("torque_tables", {})
+    margin = config.get("trajectory", {}).get("torque_margin", 1.0)
+    loaded = {}
+    for name, tab in tables.items():
+        if "file" in tab:
+            path = Path(root) / tab["file"]
+            try:
+                loaded[name] = read_table(path)
+            except FileNotFoundError:
+                problems.append(f"config key torque_tables.{name}.file: file {path} does not exist")
+            except TorqueTableError as err:
+                problems.append(f"config key torque_tables.{name}.file: {err}")
+    cases = config["cases"]
+    for cname, case in cases.items():
+        tq = case["torque"]
+        key = f"config key cases.{cname}.torque"
+        if tq["source"] == "table":
+            name = tq["table"]
+            if name not in tables:
+                problems.append(f"{key}.table: {name!r} is not a torque_tables entry "
+                                f"(allowed: {', '.join(tables) or 'none defined'})")
+                continue
+            if not 0.0 <= case["a"] < 1.0:
+                continue
+            need = case["r0"] + margin
+            if name in loaded:
+                r_tab = mapped_radius(loaded[name], case["a"])
+                reach = r_tab[-1]
+            elif "surrogate" in tables[name]:
+                reach = tables[name]["surrogate"]["rho_max"] * r_isco(case["a"])
+            else:
+                continue
+            if reach < need:
+                problems.append(f"{key}.table: table {name!r} reaches r = {reach:.4f} M1 once mapped "
+                                f"to a = {case['a']}, short of r0 + trajectory.torque_margin = {need:.4f}")
+        if tq.get("A") == "expected":
+            other = tq["matched_to"]
+            if other not in cases or cases[other]["torque"]["source"] != "table":
+                problems.append(f"{key}.matched_to: {other!r} must name a case whose torque "
+                                f"source is table (allowed: "
+                                f"{', '.join(c for c in cases if cases[c]['torque']['source'] == 'table')})")
+    return problems

@@ -11,9 +11,10 @@ Two models:
   tensor-product quintic B-spline in (u, x), evaluated in numba. The tabulated quantity is the
   flux normalised by its Newtonian value 32/5 v^10 (v = Omega^{1/3}), an O(1) function;
   x = (r_isco^{-1/2} - r^{-1/2}) / (r_isco^{-1/2} - r_max^{-1/2}) maps the ISCO to 0 and the
-  table's outer edge r_max to 1, and the spin enters as u = (1 - a)^{1/3}, because r_isco(a)
-  contains (1 - a)^{1/3}: a spline in a itself converges slowly (5e-5 errors on a 9-node grid)
-  while in u the same nodes give ~1e-8.
+  table's outer edge r_max to 1, and the spin enters as u = (1 - a)^{1/6}: r_isco(a) contains
+  (1 - a)^{1/3} and the horizon frequency (1 - a)^{1/2}, both analytic in u. Against direct
+  pybhpt at off-grid points a spline in a itself errs by up to 8e-5 on the 17-node grid, in
+  (1 - a)^{1/3} by 7e-7 and in u by 4e-7.
   Beyond r_max the flux is 4PN plus the table-minus-PN offset at r_max decaying as
   (r_max / r)^{9/2} (the order of the first neglected PN term), so it is continuous there.
 """
@@ -88,8 +89,8 @@ FLUX_TEUKOLSKY = 1
 
 @njit(cache=True)
 def spin_coordinate(a):
-    """Spline coordinate of the spin, u = (1 - a)^{1/3}: r_isco(a) is smooth in u."""
-    return (1.0 - a) ** (1.0 / 3.0)
+    """Spline coordinate of the spin, u = (1 - a)^{1/6}, in which the flux is smooth."""
+    return (1.0 - a) ** (1.0 / 6.0)
 
 
 @njit(cache=True)
@@ -210,16 +211,16 @@ class FluxModel:
 
     DEGREE = 5
 
-    def __init__(self, kind, tx, ty, c, r_max, a_max, source):
+    def __init__(self, kind, tx, ty, c, r_max, source):
         self.kind = kind
         self.tx, self.ty, self.c = tx, ty, c
-        self.r_max, self.a_max = float(r_max), float(a_max)
+        self.r_max = float(r_max)
         self.source = source
 
     @classmethod
     def pn(cls):
         dummy = np.zeros(12)
-        return cls(FLUX_PN, dummy, dummy, dummy, np.inf, 1.0, "4PN (Tagoshi et al. 1996)")
+        return cls(FLUX_PN, dummy, dummy, dummy, np.inf, "4PN (Tagoshi et al. 1996)")
 
     @classmethod
     def from_table(cls, path, component="total"):
@@ -234,12 +235,12 @@ class FluxModel:
                 edot = edot + ds["Edot_hor"].values
             ratio = edot / ds["Edot_N"].values
             r_max = float(ds.attrs["r_max"])
-        # u = (1 - a)^{1/3} decreases with a: flip to ascending order
+        # u decreases with a: flip to ascending order
         u = spin_coordinate(spins)[::-1]
         spline = RectBivariateSpline(u, xs, ratio[::-1], kx=cls.DEGREE, ky=cls.DEGREE, s=0)
         tx, ty = spline.get_knots()  # full knot vectors, boundary knots repeated k + 1 times
         c = np.ascontiguousarray(spline.get_coeffs())
-        return cls(FLUX_TEUKOLSKY, tx, ty, c, r_max, spins[-1], f"Teukolsky table {path}")
+        return cls(FLUX_TEUKOLSKY, tx, ty, c, r_max, f"Teukolsky table {path}")
 
     @property
     def args(self):

@@ -2,12 +2,12 @@
 
 Every file the workflow writes goes through ``write_netcdf``: each variable and coordinate must
 carry a ``units`` attribute, and the file gets provenance attributes (code version and git
-commit, creation time, the config values used as JSON, and the source of any input table). The
+commit, the config values used as JSON, and the source of any input table; no timestamp, so
+reruns are bit-identical). The
 file is written to a temporary name and renamed, so an interrupted job leaves nothing
 half-written behind.
 """
 
-import datetime
 import json
 import os
 import subprocess
@@ -31,12 +31,8 @@ def git_commit(root=None):
 
 def provenance(config=None, inputs=None, **extra):
     """Provenance attributes: code version, commit, time, config used and input sources."""
-    attrs = {
-        "code": "emrigas",
-        "code_version": __version__,
-        "git_commit": git_commit(),
-        "created_utc": datetime.datetime.now(datetime.timezone.utc).isoformat(timespec="seconds"),
-    }
+    # No creation time: the same inputs and code give the same file, bit for bit.
+    attrs = {"code": "emrigas", "code_version": __version__, "git_commit": git_commit()}
     if config is not None:
         attrs["config_json"] = json.dumps(config, sort_keys=True, default=float)
     if inputs:

@@ -90,7 +90,6 @@ def grid_nodes(n_a, n_x, a_max, r_max):
     """The table grid: spins, x-nodes and the (n_a, n_x) array of radii r(a, x) [M1]."""
     spins = lobatto_nodes(n_a, 0.0, a_max)
     xs = lobatto_nodes(n_x, 0.0, 1.0)
-    xs[0] = 0.0
     radii = np.array([[r_of_x(a, x, r_max) for x in xs] for a in spins])
     return spins, xs, radii
 

@@ -158,18 +158,26 @@ class TorqueModel:
         return _ldot_env_array(float(a), r, float(q), *self.args)
 
 
-def torque_from_case(case):
-    """The injected TorqueModel of a validated case config (``cases.<name>``)."""
+def torque_from_case(case, torque_table=None):
+    """The injected TorqueModel of a validated case config (``cases.<name>``).
+
+    ``torque_table`` is the preprocessed ``results/torques/<case>.nc`` Dataset: the torque
+    itself for ``source: table``, or the case whose ``A_expected`` a power law with
+    ``A: expected`` takes (``matched_to``).
+    """
     tq = case["torque"]
     src = tq["source"]
     slope = case.get("sigma_slope", -0.5)
     if src == "none":
         return TorqueModel.none()
     if src == "power_law":
-        return TorqueModel.power_law(tq["A"], tq["n"])
+        amp = tq["A"]
+        if amp == "expected":
+            amp = float(torque_table.attrs["A_expected"])
+        return TorqueModel.power_law(amp, tq["n"])
     if src == "type_I":
         return TorqueModel.type_I(case["Sigma0"], case["Mach"], case["M1"], slope)
     if src == "type_II":
         return TorqueModel.type_II(case["Sigma0"], case["Mach"], case["alpha"], case["M1"], slope)
-    raise NotImplementedError(f"torque source {src!r}: tabulated torques arrive with the "
-                              "torque-table stage")
+    return TorqueModel.table(torque_table["r"].values, torque_table["ldot_env"].values,
+                             label=f"table {tq['table']} ({torque_table.attrs['source']})")

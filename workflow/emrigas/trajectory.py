@@ -81,8 +81,10 @@ def _integrate(r0, phi0, t_max, r_stop, rtol, atol_r, atol_phi, max_steps, t_out
         j += 1
     status = STATUS_MAX_STEPS
     n_steps = 0
+    n_tries = 0  # accepted plus rejected steps: bounds the loop even if every step fails
     t_end = t
-    while n_steps < max_steps:
+    while n_steps < max_steps and n_tries < 4 * max_steps:
+        n_tries += 1
         h = min(h, t_max - t)
         for s in range(1, _NS):
             ys[:] = y

@@ -1,4 +1,6 @@
-# Config validation (before any job), wildcard constraints and target lists.
+# Config validation (before any job), wildcard constraints, input functions and targets.
+import re
+
 from snakemake.utils import validate
 
 from emrigas.config import validate_config
@@ -9,10 +11,14 @@ validate_config(config, "config/schemas/config.schema.yaml")
 validate(config, "../../config/schemas/config.schema.yaml")
 
 CASES = list(config["cases"])
+TABLES = list(config.get("torque_tables", {}))
+# cases injected with a tabulated torque (simulation or surrogate)
+TABLE_CASES = [c for c in CASES if config["cases"][c]["torque"]["source"] == "table"]
 
 
 wildcard_constraints:
-    case="|".join(CASES),
+    case="|".join(map(re.escape, CASES)),
+    table="|".join(map(re.escape, TABLES)) or "NO_TABLES",
 
 
 def flux_table_input(wildcards=None):
@@ -20,7 +26,27 @@ def flux_table_input(wildcards=None):
     return [config["flux"]["table"]] if config["flux"]["model"] == "teukolsky" else []
 
 
+def torque_table_input(wildcards):
+    """A case's torque table: the real file if configured, else its surrogate."""
+    name = config["cases"][wildcards.case]["torque"]["table"]
+    entry = config["torque_tables"][name]
+    return entry["file"] if "file" in entry else f"results/torques/tables/{name}.nc"
+
+
+def torque_input(wildcards):
+    """Preprocessed torques an injection needs: its own table, or the case whose A_expected
+    a power law with `A: expected` takes."""
+    tq = config["cases"][wildcards.case]["torque"]
+    if tq["source"] == "table":
+        return [f"results/torques/{wildcards.case}.nc"]
+    if tq.get("A") == "expected":
+        return [f"results/torques/{tq['matched_to']}.nc"]
+    return []
+
+
 def final_targets():
-    return expand("results/{case}/injection/trajectory.nc", case=CASES) + [
-        "results/checks/vacuum_plunge.csv"
-    ]
+    targets = expand("results/{case}/injection/trajectory.nc", case=CASES)
+    targets.append("results/checks/vacuum_plunge.csv")
+    if TABLE_CASES:
+        targets.append("results/paper/figures/torques.pdf")
+    return targets

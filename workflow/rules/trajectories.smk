@@ -4,6 +4,7 @@
 rule injection_trajectory:
     input:
         flux_table=flux_table_input,
+        torques=torque_input,
     output:
         trajectory="results/{case}/injection/trajectory.nc",
     params:

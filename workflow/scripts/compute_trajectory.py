@@ -3,6 +3,8 @@
 import logging
 import sys
 
+import xarray as xr
+
 from emrigas.constants import YRSID_SI
 from emrigas.fluxes import flux_from_config
 from emrigas.io import write_netcdf
@@ -14,10 +16,13 @@ logging.basicConfig(filename=sm.log[0], level=logging.INFO, format="%(asctime)s 
 sys.stderr = open(sm.log[0], "a")
 
 case = dict(sm.params.case)
+flux = flux_from_config(sm.params.flux)
 if sm.params.vacuum:
     case["torque"] = {"source": "none"}
-flux = flux_from_config(sm.params.flux)
-torque = TorqueModel.none() if sm.params.vacuum else torque_from_case(case)
+    torque = TorqueModel.none()
+else:
+    table = xr.load_dataset(sm.input.torques[0]) if sm.input.torques else None
+    torque = torque_from_case(case, table)
 # the vacuum run continues past T_obs to the ISCO: its t_end_s is the plunge time
 ins = run_case(case, flux, torque, sm.params.trajectory, until_plunge=sm.params.vacuum)
 logging.info("%s: t_end = %.6e s (%.6f T_obs), plunged = %s, r_end = %.6f, Phi_end = %.6f rad, "
@@ -26,4 +31,5 @@ logging.info("%s: t_end = %.6e s (%.6f T_obs), plunged = %s, r_end = %.6f, Phi_e
 ds = inspiral_dataset(ins, case, flux, torque)
 write_netcdf(ds, sm.output.trajectory,
              config={"case": case, "flux": sm.params.flux, "trajectory": sm.params.trajectory},
-             inputs={"flux_table": sm.input.flux_table[0] if sm.input.flux_table else "none (4PN)"})
+             inputs={"flux_table": sm.input.flux_table[0] if sm.input.flux_table else "none (4PN)",
+                     "torques": sm.input.get("torques", []) or "none"})
