@@ -48,9 +48,14 @@ torque_tables:
     surrogate: {mean: -0.015, drift: 0.3, osc_rms: 0.0, k_peak: 2321.0, peak_width: 0.1,
                 noise_rms: 1.0, k_max: 2321.0, rho_max: 7.5, n_samples: 65001, seed: 2021003}
 
-# Filled by the waveform and inference issues.
-noise:
-  curve: scird
+# Injection SNR and distance calibration (partial waveform stage). noise_curve: scird |
+# scird_reddened (physics.md section 7); taper: Tukey fraction of the exact FFT (0 = none).
+waveform:
+  dt_s: 10.0
+  noise_curve: scird
+  taper: 0.0
+
+# Filled by the inference issue.
 sampler:
   name: dynesty
 
@@ -70,6 +75,7 @@ cases:
     Mach: 20.0
     T_obs: 4.0
     snr: 100.0
+    paper: {D_L_Gpc: 2.26}           # the paper's value, for comparison only
     torque:
       source: table
       table: q1e-4_alpha0.01
@@ -88,6 +94,7 @@ cases:
     Mach: 20.0
     T_obs: 0.2
     snr: 200.0
+    paper: {D_L_Gpc: 1.375}           # the paper's value, for comparison only
     torque:
       source: table
       table: q1e-3_alpha0.03
@@ -106,6 +113,7 @@ cases:
     Mach: 20.0
     T_obs: 4.0
     snr: 100.0
+    paper: {D_L_Gpc: 2.13}           # the paper's value, for comparison only
     torque:
       source: table
       table: q1e-3_alpha0.01
@@ -126,6 +134,7 @@ cases:
     Mach: 20.0
     T_obs: 0.2
     snr: 200.0
+    paper: {D_L_Gpc: 1.375}           # the paper's value, for comparison only
     torque:
       source: power_law
       A: expected

@@ -11,6 +11,10 @@ torque_tables:
     simulation: {q: 1.0e-3, alpha: 0.03, Mach: 20.0, sigma_slope: -0.5}
     surrogate: {mean: -0.22, drift: 0.3, osc_rms: 0.05, k_peak: 200.0, peak_width: 0.1,
                 noise_rms: 1.0, k_max: 200.0, rho_max: 4.0, n_samples: 4001, seed: 11}
+waveform:
+  dt_s: 20.0
+  noise_curve: scird
+  taper: 0.0
 cases:
   short_table:
     M1: 1.0e+6

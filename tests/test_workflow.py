@@ -66,6 +66,11 @@ def test_test_config_dag_runs_end_to_end(tmp_path):
     with xr.open_dataset(work / "results/short_powerlaw/injection/trajectory.nc") as ds:
         assert f"A={a_expected:g}" in ds.attrs["torque_model"]
     assert (work / "results/paper/figures/torques.png").stat().st_size > 10_000
+    distances = (work / "results/checks/distances.csv").read_text().splitlines()
+    assert distances[0].startswith("case,noise_curve") and len(distances) == 4
+    with xr.open_dataset(work / "results/short_table/injection/snr.nc") as ds:
+        assert ds["D_L"].attrs["units"] == "Gpc" and ds.attrs["noise_curve"] == "scird"
+        assert float(ds["D_L"]) == pytest.approx(float(ds["snr_1gpc_exact"]) / 50.0)
     assert (work / "logs/injection_trajectory/short_powerlaw.log").exists()
     assert (work / "benchmarks/rules/injection_trajectory/short_powerlaw.tsv").exists()
 

@@ -4,7 +4,7 @@ description: >
   (G = c = 1), Sigma0 in kg/m^2 at r = 10 M1, angles in rad, T_obs in sidereal years.
 type: object
 additionalProperties: false
-required: [flux, trajectory, cases]
+required: [flux, trajectory, waveform, cases]
 properties:
   flux:
     type: object
@@ -50,9 +50,15 @@ properties:
       drawn from the stochastic model of workflow/emrigas/surrogate.py.
     propertyNames: {pattern: "^[A-Za-z0-9][A-Za-z0-9_.+-]*$"}
     additionalProperties: {$ref: "#/$defs/torque_table"}
-  noise:
+  waveform:
     type: object
-    description: Detector noise settings (waveform issue).
+    additionalProperties: false
+    properties:
+      dt_s: {type: number, exclusiveMinimum: 0, maximum: 100, default: 10.0,
+             description: "cadence of full-rate waveforms [s]"}
+      noise_curve: {enum: [scird, scird_reddened], default: scird, description: "LISA noise PSD"}
+      taper: {type: number, minimum: 0, maximum: 0.5, default: 0.0,
+              description: "Tukey taper fraction of the exact FFT inner product"}
   sampler:
     type: object
     description: Sampler settings (inference issue).
@@ -83,6 +89,11 @@ $defs:
       Mach: {type: number, exclusiveMinimum: 1, description: "disk Mach number r/H"}
       T_obs: {type: number, exclusiveMinimum: 0, maximum: 10, description: "observation time [yr]"}
       snr: {type: number, exclusiveMinimum: 0, description: "target SNR that fixes D_L"}
+      paper:
+        type: object
+        description: the paper's quoted values for this case, used only for comparison
+        properties:
+          D_L_Gpc: {type: number, exclusiveMinimum: 0}
       torque:
         type: object
         additionalProperties: false

@@ -181,3 +181,13 @@ def torque_from_case(case, torque_table=None):
         return TorqueModel.type_II(case["Sigma0"], case["Mach"], case["alpha"], case["M1"], slope)
     return TorqueModel.table(torque_table["r"].values, torque_table["ldot_env"].values,
                              label=f"table {tq['table']} ({torque_table.attrs['source']})")
+
+
+def injection_torque(case, torque_files):
+    """The injection's TorqueModel from a case config and the rule's preprocessed torque files
+    (``results/torques/<case>.nc``; empty when the torque is analytic)."""
+    if not torque_files:
+        return torque_from_case(case)
+    import xarray as xr
+
+    return torque_from_case(case, xr.load_dataset(torque_files[0]))

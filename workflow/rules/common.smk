@@ -46,7 +46,7 @@ def torque_input(wildcards):
 
 def final_targets():
     targets = expand("results/{case}/injection/trajectory.nc", case=CASES)
-    targets.append("results/checks/vacuum_plunge.csv")
+    targets += ["results/checks/vacuum_plunge.csv", "results/checks/distances.csv"]
     if TABLE_CASES:
         targets.append("results/paper/figures/torques.pdf")
     return targets

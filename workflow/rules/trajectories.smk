@@ -69,3 +69,49 @@ rule vacuum_plunge:
         "../envs/emrigas.yaml"
     script:
         "../scripts/summarize_vacuum.py"
+
+
+rule injection_snr:
+    input:
+        flux_table=flux_table_input,
+        torques=torque_input,
+    output:
+        snr="results/{case}/injection/snr.nc",
+    params:
+        case=lambda wc: config["cases"][wc.case],
+        flux=config["flux"],
+        trajectory=config["trajectory"],
+        waveform=config["waveform"],
+    threads: 1
+    resources:
+        runtime=20,
+        mem_mb=4000,
+    log:
+        "logs/injection_snr/{case}.log",
+    benchmark:
+        "benchmarks/rules/injection_snr/{case}.tsv"
+    conda:
+        "../envs/emrigas.yaml"
+    script:
+        "../scripts/injection_snr.py"
+
+
+rule distances:
+    input:
+        snrs=expand("results/{case}/injection/snr.nc", case=CASES),
+    output:
+        table="results/checks/distances.csv",
+    params:
+        cases=CASES,
+    threads: 1
+    resources:
+        runtime=5,
+        mem_mb=500,
+    log:
+        "logs/distances/distances.log",
+    benchmark:
+        "benchmarks/rules/distances/distances.tsv"
+    conda:
+        "../envs/emrigas.yaml"
+    script:
+        "../scripts/summarize_distances.py"

@@ -3,12 +3,10 @@
 import logging
 import sys
 
-import xarray as xr
-
 from emrigas.constants import YRSID_SI
 from emrigas.fluxes import flux_from_config
 from emrigas.io import write_netcdf
-from emrigas.torques import TorqueModel, torque_from_case
+from emrigas.torques import TorqueModel, injection_torque
 from emrigas.trajectory import inspiral_dataset, run_case
 
 sm = snakemake  # noqa: F821  (injected by Snakemake)
@@ -21,8 +19,7 @@ if sm.params.vacuum:
     case["torque"] = {"source": "none"}
     torque = TorqueModel.none()
 else:
-    table = xr.load_dataset(sm.input.torques[0]) if sm.input.torques else None
-    torque = torque_from_case(case, table)
+    torque = injection_torque(case, sm.input.torques)
 # the vacuum run continues past T_obs to the ISCO: its t_end_s is the plunge time
 ins = run_case(case, flux, torque, sm.params.trajectory, until_plunge=sm.params.vacuum)
 logging.info("%s: t_end = %.6e s (%.6f T_obs), plunged = %s, r_end = %.6f, Phi_end = %.6f rad, "

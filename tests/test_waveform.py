@@ -1,0 +1,120 @@
+"""AAK waveform with the long-wavelength LISA response (physics.md section 6) and SNRs (s. 7).
+
+Partial coverage of the waveform issue: the response, the exact FFT SNR and the envelope SNR.
+"""
+
+import math
+
+import numpy as np
+import pytest
+
+from emrigas.constants import YRSID_SI
+from emrigas.likelihood import snr_envelope, snr_fft
+from emrigas.noise import psd, psd_scird
+from emrigas.waveform import _antenna, aak_waveform, envelope_power, pattern_functions
+
+ANGLES = (1.1, 0.7, 2.0, 4.0)  # theta_S, phi_S, theta_K, phi_K
+
+
+def test_amplitude_newtonian_scaling():
+    """Amp = (M1 Omega)^{2/3} M2 / D: the envelope power scales as f^{4/3} / D^2 (a = 0, large r)."""
+    t = np.zeros(2)
+    r = np.array([400.0, 100.0])  # Omega ratio 8 -> f^{4/3} ratio 16
+    e1, f1 = envelope_power(t, r, 0.0, 1e6, 10.0, 1.0, *ANGLES)
+    e2, _ = envelope_power(t, r, 0.0, 1e6, 10.0, 2.0, *ANGLES)
+    assert f1[1] / f1[0] == pytest.approx(8.0, rel=1e-12)
+    assert e1[1] / e1[0] == pytest.approx(16.0, rel=1e-12)
+    assert e2 / e1 == pytest.approx(0.25, rel=1e-12)
+
+
+def test_one_year_modulation():
+    """Antenna patterns and Doppler phase repeat after one sidereal year and vary within it."""
+    f0 = np.array(_antenna(0.3e7, *ANGLES))
+    assert np.allclose(np.array(_antenna(0.3e7 + YRSID_SI, *ANGLES)), f0, atol=1e-12)
+    assert not np.allclose(np.array(_antenna(0.3e7 + 0.5 * YRSID_SI, *ANGLES)), f0, atol=1e-3)
+    t = np.array([1e6, 1e6 + YRSID_SI, 1e6 + 0.5 * YRSID_SI])
+    r = np.full(3, 10.0)
+    phi = np.full(3, 0.4)
+    h1, h2 = aak_waveform(t, r, phi, 0.5, 1e6, 10.0, 1.0, *ANGLES)
+    assert h1[1] == pytest.approx(h1[0], rel=1e-9) and h2[1] == pytest.approx(h2[0], rel=1e-9)
+    assert abs(h1[2] - h1[0]) > 1e-3 * abs(h1[0])
+
+
+@pytest.mark.parametrize("cos_d, psi", [(0.3, 0.2), (-0.8, 1.3), (0.0, 2.9)])
+def test_channel_II_is_channel_I_rotated_by_pi_over_4(cos_d, psi):
+    """With phi_d -> phi_d - pi/4 the two channels form a quadrature pair in 2 phi_d, so
+    F+_I^2 + F+_II^2 = ((1 + cos^2)/2 cos 2psi)^2 + (cos sin 2psi)^2 for every phi_d."""
+    expect = (0.5 * (1 + cos_d**2) * math.cos(2 * psi)) ** 2 + (cos_d * math.sin(2 * psi)) ** 2
+    for phi_d in np.linspace(0, 2 * math.pi, 13):
+        fp1, _ = pattern_functions(cos_d, phi_d, psi)
+        fp2, _ = pattern_functions(cos_d, phi_d - math.pi / 4, psi)
+        assert fp1**2 + fp2**2 == pytest.approx(expect, abs=1e-12)
+
+
+def test_face_on_and_edge_on_polarisation_limits():
+    """Face-on (L along n): |A+| = |Ax| = 4 Amp, circular polarisation, so each channel's power
+    is 12 Amp^2 (F+^2 + Fx^2) and flipping L -> -L changes nothing; edge-on (L.n = 0): Ax = 0,
+    so the strain vanishes where cos Psi does."""
+    from emrigas.constants import GPC_S, MTSUN_SI
+
+    theta_s, phi_s = 1.0, 0.5
+    t = np.linspace(0, 2e7, 9)
+    r = np.full(t.size, 12.0)
+    e_face, _ = envelope_power(t, r, 0.3, 1e6, 10.0, 1.0, theta_s, phi_s, theta_s, phi_s)
+    amp = (1.0 / (12.0**1.5 + 0.3)) ** (2 / 3) * 10.0 * MTSUN_SI / GPC_S
+    for i, ti in enumerate(t):
+        fp1, fx1, fp2, fx2 = _antenna(ti, theta_s, phi_s, theta_s, phi_s)
+        assert e_face[i] == pytest.approx(12 * amp**2 * (fp1**2 + fx1**2 + fp2**2 + fx2**2),
+                                          rel=1e-12)
+    e_flip, _ = envelope_power(t, r, 0.3, 1e6, 10.0, 1.0, theta_s, phi_s, math.pi - theta_s,
+                               phi_s + math.pi)
+    assert np.allclose(e_flip, e_face, rtol=1e-10)
+    th_k = theta_s + math.pi / 2  # spin perpendicular to the line of sight: L.n = 0
+    phi = np.array([0.0, math.pi / 4])  # Psi ~ 0 and ~ pi/2 at t = 0 (tiny Doppler phase far out)
+    h1, _ = aak_waveform(np.zeros(2), np.full(2, 1e4), phi, 0.0, 1e6, 10.0, 1.0,
+                         theta_s, phi_s, th_k, phi_s)
+    assert abs(h1[1]) < 1e-3 * abs(h1[0])
+
+
+def test_scird_curve_values():
+    """SciRD: S_n(f) from physics.md section 7 at two frequencies, and the reddened variant."""
+    f = 3e-3
+    expect = 10 / 3 * (5.76e-48 * (1 + (0.4e-3 / f) ** 2) / (2 * math.pi * f) ** 4 + 3.6e-41) \
+        * (1 + (f / 25e-3) ** 2)
+    assert psd_scird(f, False) == pytest.approx(expect, rel=1e-14)
+    assert psd(np.array([f]), "scird_reddened")[0] > psd_scird(f, False)
+    with pytest.raises(ValueError, match="noise.curve"):
+        psd(np.array([f]), "nope")
+
+
+def test_envelope_snr_matches_exact_fft_for_monochromatic_signal():
+    """For a slowly modulated, nearly monochromatic signal, the envelope SNR equals the exact
+    FFT SNR of the full-rate channels (< 0.5%)."""
+    dt, n = 10.0, 2**20
+    t = np.arange(n) * dt
+    r = np.full(n, 20.0)
+    a, m1, m2 = 0.5, 1e6, 10.0
+    om = 1.0 / (20.0**1.5 + a)
+    phi = om * t / (m1 * 4.925490947641267e-06)
+    h = aak_waveform(t, r, phi, a, m1, m2, 1.0, *ANGLES)
+    tc = np.linspace(0, t[-1], 4001)
+    e, f = envelope_power(tc, np.full(tc.size, 20.0), a, m1, m2, 1.0, *ANGLES)
+    assert snr_envelope(tc, e, f) == pytest.approx(snr_fft(h, dt), rel=5e-3)
+
+
+def test_case2_envelope_snr_within_one_percent_of_fft(paper_config, teukolsky):
+    """Paper case 2 (0.2 yr, 10 s cadence, 6.3e5 samples per channel): the envelope SNR on
+    20001 nodes agrees with the exact FFT SNR within 1% (the issue's contract for the fast SNR)."""
+    from emrigas.likelihood import injection_snrs
+    from emrigas.torques import TorqueModel
+    from emrigas.trajectory import integrate_inspiral
+
+    case = paper_config["cases"]["case2"]
+
+    def inspiral(grid):
+        return integrate_inspiral(case["M1"], case["q"], case["a"], case["r0"], case["Phi0"],
+                                  case["T_obs"] * YRSID_SI, teukolsky,
+                                  TorqueModel.power_law(-8.6e-5, 4.0), t_out_s=grid)
+
+    exact, envelope = injection_snrs(case, inspiral, 10.0)
+    assert envelope == pytest.approx(exact, rel=0.01)
