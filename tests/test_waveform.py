@@ -105,7 +105,7 @@ def test_envelope_snr_matches_exact_fft_for_monochromatic_signal():
 def test_case2_envelope_snr_within_one_percent_of_fft(paper_config, teukolsky):
     """Paper case 2 (0.2 yr, 10 s cadence, 6.3e5 samples per channel): the envelope SNR on
     20001 nodes agrees with the exact FFT SNR within 1% (the issue's contract for the fast SNR)."""
-    from emrigas.likelihood import injection_snrs
+    from emrigas.likelihood import calibrated_injection
     from emrigas.torques import TorqueModel
     from emrigas.trajectory import integrate_inspiral
 
@@ -116,5 +116,33 @@ def test_case2_envelope_snr_within_one_percent_of_fft(paper_config, teukolsky):
                                   case["T_obs"] * YRSID_SI, teukolsky,
                                   TorqueModel.power_law(-8.6e-5, 4.0), t_out_s=grid)
 
-    exact, envelope = injection_snrs(case, inspiral, 10.0)
-    assert envelope == pytest.approx(exact, rel=0.01)
+    inj = calibrated_injection(case, inspiral, 10.0)
+    assert inj["snr_exact"] == pytest.approx(case["snr"], rel=1e-12)
+    assert inj["snr"] == pytest.approx(inj["snr_exact"], rel=0.01)
+    assert snr_fft((inj["h_I"], inj["h_II"]), 10.0) == pytest.approx(case["snr"], rel=1e-9)
+
+
+def test_command_line_snr_and_waveform(root, tmp_path):
+    """`python -m emrigas snr|waveform` on the test config, with a --set override; a bad
+    override exits with status 2 and names the key."""
+    import json
+    import subprocess
+    import sys
+
+    import xarray as xr
+
+    base = [sys.executable, "-m", "emrigas"]
+    args = ["--config", str(root / "config/test.yaml"), "--case", "short_type_II",
+            "--set", "waveform.dt_s=30"]
+    res = subprocess.run(base + ["snr"] + args, capture_output=True, text=True, check=True)
+    out = json.loads(res.stdout)
+    assert out["snr_exact"] == pytest.approx(50.0) and out["D_L_Gpc"] > 0
+    res = subprocess.run(base + ["waveform"] + args + ["--out", str(tmp_path / "w.nc")],
+                         capture_output=True, text=True, check=True)
+    with xr.open_dataset(tmp_path / "w.nc") as ds:
+        assert ds.attrs["D_L_Gpc"] == pytest.approx(out["D_L_Gpc"], rel=1e-12)
+        assert snr_fft((ds["h_I"].values.astype(float), ds["h_II"].values.astype(float)),
+                       30.0) == pytest.approx(50.0, rel=1e-5)
+    bad = subprocess.run(base + ["snr"] + args + ["--set", "a=1.2"], capture_output=True,
+                         text=True)
+    assert bad.returncode == 2 and "cases.short_type_II.a" in bad.stderr

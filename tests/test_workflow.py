@@ -68,9 +68,12 @@ def test_test_config_dag_runs_end_to_end(tmp_path):
     assert (work / "results/paper/figures/torques.png").stat().st_size > 10_000
     distances = (work / "results/checks/distances.csv").read_text().splitlines()
     assert distances[0].startswith("case,noise_curve") and len(distances) == 4
-    with xr.open_dataset(work / "results/short_table/injection/snr.nc") as ds:
-        assert ds["D_L"].attrs["units"] == "Gpc" and ds.attrs["noise_curve"] == "scird"
-        assert float(ds["D_L"]) == pytest.approx(float(ds["snr_1gpc_exact"]) / 50.0)
+    with xr.open_dataset(work / "results/short_table/injection/waveform.nc") as ds:
+        assert ds["h_I"].attrs["units"] == "1" and ds["t"].attrs["units"] == "s"
+        assert ds.attrs["noise_curve"] == "scird" and ds.attrs["dt_s"] == 20.0
+        assert ds.attrs["snr_exact"] == pytest.approx(50.0)
+        assert ds.attrs["snr"] == pytest.approx(50.0, rel=0.02)
+        assert ds.attrs["D_L_Gpc"] > 0
     assert (work / "logs/injection_trajectory/short_powerlaw.log").exists()
     assert (work / "benchmarks/rules/injection_trajectory/short_powerlaw.tsv").exists()
 

@@ -51,8 +51,9 @@ def _netcdf_attr(value):
     return value
 
 
-def write_netcdf(ds, path, **prov):
-    """Write ``ds`` atomically after checking units; ``prov`` goes to ``provenance``."""
+def write_netcdf(ds, path, encoding=None, **prov):
+    """Write ``ds`` atomically after checking units; ``prov`` goes to ``provenance``;
+    ``encoding`` is passed to ``to_netcdf`` (e.g. compression of long coordinates)."""
     missing = [n for n in list(ds.variables) if "units" not in ds[n].attrs]
     if missing:
         raise ValueError(f"{path}: variables without a 'units' attribute: {missing}")
@@ -63,7 +64,7 @@ def write_netcdf(ds, path, **prov):
     path.parent.mkdir(parents=True, exist_ok=True)
     tmp = path.with_name(f".{path.name}.tmp{os.getpid()}")
     try:
-        ds.to_netcdf(tmp, engine="netcdf4")
+        ds.to_netcdf(tmp, engine="netcdf4", encoding=encoding)
         os.replace(tmp, path)
     finally:
         if tmp.exists():

@@ -45,24 +45,31 @@ def snr_envelope(t_s, envelope_sq, f_gw, curve="scird"):
     return float(np.sqrt(np.trapezoid(envelope_sq / psd(f_gw, curve), t_s)))
 
 
-def injection_snrs(case, inspiral_fn, dt_s, curve="scird", taper=0.0, n_envelope=20001):
-    """SNRs at D = 1 Gpc of a case's injection: (exact FFT on a dt_s grid, envelope on
-    ``n_envelope`` nodes). ``inspiral_fn(t_out_s)`` returns the injection sampled at t_out_s."""
+def calibrated_injection(case, inspiral_fn, dt_s, curve="scird", taper=0.0, n_envelope=20001):
+    """A case's injection at the distance that gives its target SNR (paper Sec. III A).
+
+    ``inspiral_fn(t_out_s)`` returns the injected inspiral sampled at t_out_s. The waveform is
+    computed at D = 1 Gpc on a ``dt_s`` grid; SNR scales as 1/D, so D_L = SNR_exact(1 Gpc) /
+    target, with the exact FFT SNR as the reference. Returns a dict with ``t_s``, ``h_I``,
+    ``h_II`` (at D_L), ``D_L_Gpc``, and the SNRs at D_L: ``snr_exact`` (= the target) and
+    ``snr`` (the envelope SNR on ``n_envelope`` nodes).
+    """
     from .constants import YRSID_SI
     from .waveform import aak_waveform, envelope_power
 
     t_obs = case["T_obs"] * YRSID_SI
     angles = (case["theta_S"], case["phi_S"], case["theta_K"], case["phi_K"])
     m2 = case["M1"] * case["q"]
-    snrs = []
-    for grid in (np.arange(0.0, t_obs, dt_s), np.linspace(0.0, t_obs, n_envelope)):
-        ins = inspiral_fn(grid)
-        ok = np.isfinite(ins.r)
-        if grid.size != n_envelope:
-            h = aak_waveform(grid[ok], ins.r[ok], ins.phi_phi[ok], case["a"], case["M1"], m2, 1.0,
-                             *angles)
-            snrs.append(snr_fft(h, dt_s, curve, taper))
-        else:
-            env, f = envelope_power(grid[ok], ins.r[ok], case["a"], case["M1"], m2, 1.0, *angles)
-            snrs.append(snr_envelope(grid[ok], env, f, curve))
-    return tuple(snrs)
+    grid = np.arange(0.0, t_obs, dt_s)
+    ins = inspiral_fn(grid)
+    ok = np.isfinite(ins.r)
+    h = aak_waveform(grid[ok], ins.r[ok], ins.phi_phi[ok], case["a"], case["M1"], m2, 1.0, *angles)
+    snr_exact_1 = snr_fft(h, dt_s, curve, taper)
+    coarse = np.linspace(0.0, t_obs, n_envelope)
+    ins_c = inspiral_fn(coarse)
+    ok_c = np.isfinite(ins_c.r)
+    env, f = envelope_power(coarse[ok_c], ins_c.r[ok_c], case["a"], case["M1"], m2, 1.0, *angles)
+    snr_env_1 = snr_envelope(coarse[ok_c], env, f, curve)
+    d_l = snr_exact_1 / case["snr"]
+    return {"t_s": grid[ok], "h_I": h[0] / d_l, "h_II": h[1] / d_l, "D_L_Gpc": d_l,
+            "snr_exact": snr_exact_1 / d_l, "snr": snr_env_1 / d_l}

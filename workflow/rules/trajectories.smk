@@ -71,12 +71,12 @@ rule vacuum_plunge:
         "../scripts/summarize_vacuum.py"
 
 
-rule injection_snr:
+rule injection_waveform:
     input:
         flux_table=flux_table_input,
         torques=torque_input,
     output:
-        snr="results/{case}/injection/snr.nc",
+        waveform="results/{case}/injection/waveform.nc",
     params:
         case=lambda wc: config["cases"][wc.case],
         flux=config["flux"],
@@ -87,18 +87,18 @@ rule injection_snr:
         runtime=20,
         mem_mb=4000,
     log:
-        "logs/injection_snr/{case}.log",
+        "logs/injection_waveform/{case}.log",
     benchmark:
-        "benchmarks/rules/injection_snr/{case}.tsv"
+        "benchmarks/rules/injection_waveform/{case}.tsv"
     conda:
         "../envs/emrigas.yaml"
     script:
-        "../scripts/injection_snr.py"
+        "../scripts/injection_waveform.py"
 
 
 rule distances:
     input:
-        snrs=expand("results/{case}/injection/snr.nc", case=CASES),
+        waveforms=expand("results/{case}/injection/waveform.nc", case=CASES),
     output:
         table="results/checks/distances.csv",
     params:
