@@ -190,3 +190,26 @@ def test_real_table_errors_stop_the_config(paper_config, root, tmp_path):
     cfg["torque_tables"]["q1e-3_alpha0.03"]["file"] = str(short)
     with pytest.raises(ConfigError, match=r"cases.case2.torque.table: .* short of r0"):
         validate_config(cfg, root / "config/schemas/config.schema.yaml", root=root)
+
+
+def test_raw_code_units_are_normalised_like_ratios(tmp_path, paper_config):
+    """A table in simulation code units (radius with r_inner_code, raw torque with the Type I
+    value at the inner edge) reads back as the same ratio table: ratio = torque /
+    (T_I(r_in) (r / r_in)^(1 + sigma_slope))."""
+    rho = np.linspace(1.0, 8.0, 40)
+    ratio = 0.3 + 0.1 * np.sin(rho)
+    r_in, t_in, slope = 2.5, 7.0e-3, -0.5
+    raw = xr.Dataset({"torque_code": ("radius", ratio * t_in * rho ** (1 + slope), {"units": "code"})},
+                     coords={"radius": ("radius", rho * r_in, {"units": "code"})},
+                     attrs={"q": 1e-3, "alpha": 0.03, "Mach": 20.0, "sigma_slope": slope,
+                            "source": "simulation", "reference": "synthetic",
+                            "r_inner_code": r_in, "type_I_code_at_r_inner": t_in})
+    raw.to_netcdf(tmp_path / "raw.nc")
+    back = read_table(tmp_path / "raw.nc")
+    assert back["radius"].attrs["units"] == "r_inner"
+    assert np.allclose(back["radius"].values, rho, rtol=1e-14)
+    assert np.allclose(back["torque_ratio"].values, ratio, rtol=1e-12)
+    del raw.attrs["type_I_code_at_r_inner"]
+    raw.to_netcdf(tmp_path / "raw_missing.nc")
+    with pytest.raises(TorqueTableError, match="raw_missing.nc: missing attributes"):
+        read_table(tmp_path / "raw_missing.nc")

@@ -3,11 +3,15 @@ onto a Kerr inspiral (paper Sec. III A).
 
 Table format (netCDF, or CSV with ``# key: value`` header lines; ``resources/torques/README.md``):
 
-* coordinate ``radius``: strictly increasing, ``units`` either ``r_inner`` (simulation radius in
-  units of the disk's inner-edge radius, so the inner edge is at 1) or ``M1``;
+* coordinate ``radius``: strictly increasing, ``units`` one of ``r_inner`` (simulation radius in
+  units of the disk's inner-edge radius, so the inner edge is at 1), ``code`` (simulation
+  units, with the inner-edge radius in the attribute ``r_inner_code``) or ``M1``;
 * variable ``torque_ratio`` [1]: the torque on the secondary divided by the Type I value of
   Eq. 1 at the same radius, for the simulation's own disk (sign: positive = same direction as
-  Type I, i.e. inward migration);
+  Type I, i.e. inward migration); or instead ``torque_code`` [code units] with the attribute
+  ``type_I_code_at_r_inner``, the (positive) Type I torque at the inner edge in the same units,
+  from which ratio = torque_code / (type_I_code_at_r_inner (r / r_inner)^{1 + sigma_slope})
+  (Eq. 1 with Sigma ~ r^sigma_slope and Kepler Omega);
 * attributes ``q``, ``alpha``, ``Mach``, ``sigma_slope`` (the simulation's parameters),
   ``source`` (``simulation`` or ``surrogate``), ``reference``, and for surrogates
   ``generator`` (the model's parameters as JSON).
@@ -26,7 +30,7 @@ import numpy as np
 
 REQUIRED_ATTRS = ("q", "alpha", "Mach", "sigma_slope", "source", "reference")
 SOURCES = ("simulation", "surrogate")
-RADIUS_UNITS = ("r_inner", "M1")
+RADIUS_UNITS = ("r_inner", "code", "M1")
 
 
 class TorqueTableError(ValueError):
@@ -44,6 +48,18 @@ def read_table(path):
         with xr.open_dataset(path) as f:
             ds = f.load()
     check_format(ds, path)
+    return _normalised(ds)
+
+
+def _normalised(ds):
+    """The table with radius in ``r_inner`` or ``M1`` units and a ``torque_ratio`` variable."""
+    if ds["radius"].attrs["units"] == "code":
+        rho = ds["radius"].values / float(ds.attrs["r_inner_code"])
+        ds = ds.assign_coords(radius=("radius", rho, {"units": "r_inner"}))
+    if "torque_ratio" not in ds:
+        rho = ds["radius"].values
+        type_I = float(ds.attrs["type_I_code_at_r_inner"]) * rho ** (1.0 + float(ds.attrs["sigma_slope"]))
+        ds = ds.assign(torque_ratio=("radius", ds["torque_code"].values / type_I, {"units": "1"}))
     return ds
 
 
@@ -69,21 +85,28 @@ def _read_csv(path):
                 header = [h.strip() for h in line.split(",")]
             else:
                 rows.append([float(v) for v in line.split(",")])
-    if header is None or not {"radius", "torque_ratio"} <= set(header):
-        raise TorqueTableError(f"{path}: CSV needs columns 'radius' and 'torque_ratio'")
+    if header is None or "radius" not in header or not {"torque_ratio", "torque_code"} & set(header):
+        raise TorqueTableError(f"{path}: CSV needs columns 'radius' and 'torque_ratio' (or 'torque_code')")
     data = np.array(rows, dtype=float).reshape(-1, len(header))
     col = {h: data[:, i] for i, h in enumerate(header)}
+    name = "torque_ratio" if "torque_ratio" in col else "torque_code"
     return xr.Dataset(
-        {"torque_ratio": ("radius", col["torque_ratio"], {"units": units.get("torque_ratio", "1")})},
+        {name: ("radius", col[name], {"units": units.get(name, "1" if name == "torque_ratio" else "code")})},
         coords={"radius": ("radius", col["radius"], {"units": units.get("radius", "")})},
         attrs=attrs)
 
 
 def check_format(ds, path):
     """Raise TorqueTableError naming ``path`` for a table that breaks the format."""
-    if "torque_ratio" not in ds or "radius" not in ds.coords:
-        raise TorqueTableError(f"{path}: needs coordinate 'radius' and variable 'torque_ratio'")
-    missing = [k for k in REQUIRED_ATTRS if k not in ds.attrs]
+    if "radius" not in ds.coords or not ("torque_ratio" in ds or "torque_code" in ds):
+        raise TorqueTableError(f"{path}: needs coordinate 'radius' and variable 'torque_ratio' "
+                               "(or 'torque_code')")
+    required = list(REQUIRED_ATTRS)
+    if "torque_ratio" not in ds:
+        required.append("type_I_code_at_r_inner")
+    if ds["radius"].attrs.get("units") == "code":
+        required.append("r_inner_code")
+    missing = [k for k in required if k not in ds.attrs]
     if missing:
         raise TorqueTableError(f"{path}: missing attributes {missing}")
     if ds.attrs["source"] not in SOURCES:
@@ -91,8 +114,11 @@ def check_format(ds, path):
     unit = ds["radius"].attrs.get("units")
     if unit not in RADIUS_UNITS:
         raise TorqueTableError(f"{path}: radius units {unit!r}, allowed {RADIUS_UNITS}")
+    if unit == "M1" and "torque_ratio" not in ds:
+        raise TorqueTableError(f"{path}: raw 'torque_code' needs simulation radii (units r_inner "
+                               "or code) to scale the Type I normalisation; give 'torque_ratio'")
     r = ds["radius"].values
-    y = ds["torque_ratio"].values
+    y = (ds["torque_ratio"] if "torque_ratio" in ds else ds["torque_code"]).values
     if r.size < 4:
         raise TorqueTableError(f"{path}: only {r.size} radii")
     if not (np.all(np.isfinite(r)) and np.all(np.isfinite(y))):
