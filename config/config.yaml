@@ -50,10 +50,13 @@ torque_tables:
 
 # Injection SNR and distance calibration (partial waveform stage). noise_curve: scird |
 # scird_reddened (physics.md section 7); taper: Tukey fraction of the exact FFT (0 = none).
+# The signals start and (cases 2, 3) end abruptly; untapered, the leakage of those edges into
+# quieter frequencies raises case 3's FFT SNR by 8%. A 1e-4 taper (3.5 h of 4 yr at each end)
+# removes it and leaves the envelope SNR within 0.1% (cases 1, 2) and 1.5% (case 3).
 waveform:
   dt_s: 10.0
   noise_curve: scird
-  taper: 0.0
+  taper: 1.0e-4
 
 # Filled by the inference issue.
 sampler:
