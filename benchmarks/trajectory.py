@@ -16,7 +16,7 @@ import yaml
 from emrigas.constants import YRSID_SI
 from emrigas.fluxes import FluxModel, flux_from_config
 from emrigas.torques import TorqueModel
-from emrigas.trajectory import integrate_inspiral
+from emrigas.trajectory import integrate_inspiral, tolerances
 
 ROOT = Path(__file__).resolve().parents[1]
 
@@ -36,8 +36,7 @@ def main():
     case, traj = cfg["cases"]["case1"], cfg["trajectory"]
     t_obs = case["T_obs"] * YRSID_SI
     hourly = np.arange(0.0, t_obs, traj["output_dt_s"])
-    kw = dict(rtol=traj["rtol"], atol_r=traj["atol_r"], atol_phi=traj["atol_phi"],
-              stop_offset=traj["stop_offset"])
+    kw = tolerances(traj)
     args = (case["M1"], case["q"], case["a"], case["r0"], case["Phi0"], t_obs)
     rows = {}
     for label, flux in (("teukolsky", flux_from_config(cfg["flux"], ROOT)),

@@ -107,15 +107,11 @@ def test_case2_envelope_snr_within_one_percent_of_fft(paper_config, teukolsky):
     20001 nodes agrees with the exact FFT SNR within 1% (the issue's contract for the fast SNR)."""
     from emrigas.likelihood import calibrated_injection
     from emrigas.torques import TorqueModel
-    from emrigas.trajectory import integrate_inspiral
+    from emrigas.trajectory import case_inspiral
 
     case = paper_config["cases"]["case2"]
-
-    def inspiral(grid):
-        return integrate_inspiral(case["M1"], case["q"], case["a"], case["r0"], case["Phi0"],
-                                  case["T_obs"] * YRSID_SI, teukolsky,
-                                  TorqueModel.power_law(-8.6e-5, 4.0), t_out_s=grid)
-
+    inspiral = case_inspiral(case, teukolsky, TorqueModel.power_law(-8.6e-5, 4.0),
+                             paper_config["trajectory"])
     inj = calibrated_injection(case, inspiral, 10.0)
     assert inj["snr_exact"] == pytest.approx(case["snr"], rel=1e-12)
     assert inj["snr"] == pytest.approx(inj["snr_exact"], rel=0.01)

@@ -32,12 +32,11 @@ def _apply_overrides(cfg, case_name, items):
 
 
 def _injection(cfg, case_name, root):
-    from .constants import YRSID_SI
     from .fluxes import flux_from_config
     from .likelihood import calibrated_injection
     from .torque_tables import preprocess, read_table, surrogate_dataset
     from .torques import torque_from_case
-    from .trajectory import integrate_inspiral
+    from .trajectory import case_inspiral
 
     case = cfg["cases"][case_name]
     flux = flux_from_config(cfg["flux"], root)
@@ -52,13 +51,7 @@ def _injection(cfg, case_name, root):
         table = preprocess(raw, entry.get("file", "surrogate"), other, flux,
                            margin=cfg["trajectory"].get("torque_margin", 1.0))
     torque = torque_from_case(case, table)
-    traj = cfg["trajectory"]
-    tol = {k: traj[k] for k in ("rtol", "atol_r", "atol_phi", "stop_offset") if k in traj}
-
-    def inspiral(grid):
-        return integrate_inspiral(case["M1"], case["q"], case["a"], case["r0"], case["Phi0"],
-                                  case["T_obs"] * YRSID_SI, flux, torque, t_out_s=grid, **tol)
-
+    inspiral = case_inspiral(case, flux, torque, cfg["trajectory"])
     wf = cfg["waveform"]
     return calibrated_injection(case, inspiral, wf["dt_s"], wf["noise_curve"], wf["taper"]), torque
 

@@ -11,7 +11,6 @@ chosen by name in the config (``noise.curve``) and every product records which o
 """
 
 import numpy as np
-from numba import njit
 
 from .constants import YRSID_SI
 
@@ -25,14 +24,13 @@ CURVES = ("scird", "scird_reddened")
 _GAL = dict(A=1.14e-44, alpha=1.8, f2=3.1e-4, a1=-0.25, b1=-2.7, ak=-0.27, bk=-2.47)
 
 
-@njit(cache=True)
-def psd_scird(f, reddened):
+def psd_scird(f, reddened=False):
     """SciRD analytic PSD [1/Hz] at frequency f [Hz] (reddened variant if ``reddened``)."""
     s_acc = 5.76e-48 * (1.0 + (4e-4 / f) ** 2)
     s_oms = 3.6e-41
     if reddened:
-        s_acc *= 1.0 + (f / 8e-3) ** 4
-        s_oms *= 1.0 + (2e-3 / f) ** 4
+        s_acc = s_acc * (1.0 + (f / 8e-3) ** 4)
+        s_oms = s_oms * (1.0 + (2e-3 / f) ** 4)
     return 10.0 / 3.0 * (s_acc / (2.0 * np.pi * f) ** 4 + s_oms) * (1.0 + (f / 25e-3) ** 2)
 
 
@@ -51,8 +49,7 @@ def psd(f, curve="scird", confusion=False, t_obs_s=None):
     if curve not in CURVES:
         raise ValueError(f"noise.curve {curve!r}: allowed {CURVES}")
     f = np.asarray(f, float)
-    out = np.vectorize(lambda x: psd_scird(x, curve == "scird_reddened"))(f) if f.ndim else \
-        psd_scird(float(f), curve == "scird_reddened")
+    out = psd_scird(f, curve == "scird_reddened")
     if confusion:
         out = out + galactic_confusion(f, t_obs_s)
     return out

@@ -30,8 +30,6 @@ POWER_LAW = 1
 TYPE_I = 2
 TYPE_II = 3
 TABLE = 4
-KINDS = {"none": TORQUE_NONE, "power_law": POWER_LAW, "type_I": TYPE_I, "type_II": TYPE_II,
-         "table": TABLE}
 
 
 def sigma_geometric(sigma_si, m1_msun):

@@ -258,7 +258,22 @@ def run_case(case, flux, torque, traj_cfg, output_dt_s=None, until_plunge=False)
     t_out = np.arange(0.0, t_obs_s + 0.5 * dt, dt)
     t_out = t_out[t_out <= t_obs_s]
     t_max = 10.0 * t_obs_s if until_plunge else t_obs_s
-    tolerances = {k: traj_cfg[k] for k in ("rtol", "atol_r", "atol_phi", "stop_offset")
-                  if k in traj_cfg}
     return integrate_inspiral(case["M1"], case["q"], case["a"], case["r0"], case["Phi0"], t_max,
-                              flux, torque, t_out_s=t_out, **tolerances)
+                              flux, torque, t_out_s=t_out, **tolerances(traj_cfg))
+
+
+def tolerances(traj_cfg):
+    """The integrator settings present in the ``trajectory`` config section."""
+    return {k: traj_cfg[k] for k in ("rtol", "atol_r", "atol_phi", "stop_offset") if k in traj_cfg}
+
+
+def case_inspiral(case, flux, torque, traj_cfg):
+    """A function t_out_s -> Inspiral over [0, T_obs] of the case (for waveforms and SNRs)."""
+    t_obs_s = case["T_obs"] * YRSID_SI
+    tol = tolerances(traj_cfg)
+
+    def inspiral(t_out_s):
+        return integrate_inspiral(case["M1"], case["q"], case["a"], case["r0"], case["Phi0"],
+                                  t_obs_s, flux, torque, t_out_s=t_out_s, **tol)
+
+    return inspiral

@@ -5,12 +5,11 @@ import logging
 import numpy as np
 import xarray as xr
 
-from emrigas.constants import YRSID_SI
 from emrigas.fluxes import flux_from_config
 from emrigas.io import write_netcdf
 from emrigas.likelihood import calibrated_injection
 from emrigas.torques import injection_torque
-from emrigas.trajectory import integrate_inspiral
+from emrigas.trajectory import case_inspiral
 
 sm = snakemake  # noqa: F821
 logging.basicConfig(filename=sm.log[0], level=logging.INFO, format="%(asctime)s %(message)s")
@@ -19,14 +18,7 @@ case, wf = dict(sm.params.case), dict(sm.params.waveform)
 flux = flux_from_config(sm.params.flux)
 torque = injection_torque(case, sm.input.torques)
 traj = sm.params.trajectory
-tol = {k: traj[k] for k in ("rtol", "atol_r", "atol_phi", "stop_offset") if k in traj}
-
-
-def inspiral(grid):
-    return integrate_inspiral(case["M1"], case["q"], case["a"], case["r0"], case["Phi0"],
-                              case["T_obs"] * YRSID_SI, flux, torque, t_out_s=grid, **tol)
-
-
+inspiral = case_inspiral(case, flux, torque, traj)
 inj = calibrated_injection(case, inspiral, wf["dt_s"], wf["noise_curve"], wf["taper"])
 logging.info("%s: D_L = %.4f Gpc for SNR %g (exact FFT); envelope SNR there %.4f (%+.3f%%)",
              sm.wildcards.case, inj["D_L_Gpc"], case["snr"], inj["snr"],
