@@ -23,7 +23,6 @@ from pathlib import Path
 import numpy as np
 
 from .fluxes import r_of_x
-from .orbits import r_isco
 
 
 def mode_sum_flux(a, r, rel_tol=3e-8, l_min=6, l_max=90, method="AUTO"):
