@@ -16,6 +16,7 @@ include: "workflow/rules/common.smk"
 include: "workflow/rules/fluxes.smk"
 include: "workflow/rules/torques.smk"
 include: "workflow/rules/trajectories.smk"
+include: "workflow/rules/likelihood.smk"
 
 
 rule all:

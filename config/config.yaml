@@ -56,8 +56,15 @@ torque_tables:
 waveform:
   dt_s: 10.0
   noise_curve: scird
+  confusion: false
   taper: 1.0e-4
 
+
+# Fast-versus-exact check of ln L at points in the Fisher ellipse of each injection.
+likelihood:
+  check_points: 20
+  check_radius: 3.0
+  seed: 1
 # Filled by the inference issue.
 sampler:
   name: dynesty

@@ -14,7 +14,15 @@ torque_tables:
 waveform:
   dt_s: 20.0
   noise_curve: scird
+  confusion: false
   taper: 0.0
+
+# Fast-versus-exact check of ln L at points in the Fisher ellipse of each injection.
+likelihood:
+  check_points: 6
+  check_radius: 3.0
+  seed: 1
+
 cases:
   short_table:
     M1: 1.0e+6

@@ -10,10 +10,11 @@ import pytest
 
 from emrigas.constants import YRSID_SI
 from emrigas.likelihood import snr_envelope, snr_fft
-from emrigas.noise import psd, psd_scird
+from emrigas.noise import NoiseModel, galactic_confusion, psd, psd_scird
 from emrigas.waveform import _antenna, aak_waveform, envelope_power, pattern_functions
 
 ANGLES = (1.1, 0.7, 2.0, 4.0)  # theta_S, phi_S, theta_K, phi_K
+SCIRD = NoiseModel("scird")
 
 
 def test_amplitude_newtonian_scaling():
@@ -83,6 +84,10 @@ def test_scird_curve_values():
         * (1 + (f / 25e-3) ** 2)
     assert psd_scird(f, False) == pytest.approx(expect, rel=1e-14)
     assert psd(np.array([f]), "scird_reddened")[0] > psd_scird(f, False)
+    # the confusion foreground adds to the instrument noise near 1 mHz and fades with T_obs
+    one_yr, four_yr = (NoiseModel("scird", True, y * 3.15581e7).psd(1e-3) for y in (1, 4))
+    assert one_yr > four_yr > psd_scird(1e-3, False)
+    assert galactic_confusion(1e-3, 1.0) > galactic_confusion(1e-3, 4.0) > 0
     with pytest.raises(ValueError, match="noise.curve"):
         psd(np.array([f]), "nope")
 
@@ -99,7 +104,7 @@ def test_envelope_snr_matches_exact_fft_for_monochromatic_signal():
     h = aak_waveform(t, r, phi, a, m1, m2, 1.0, *ANGLES)
     tc = np.linspace(0, t[-1], 4001)
     e, f = envelope_power(tc, np.full(tc.size, 20.0), a, m1, m2, 1.0, *ANGLES)
-    assert snr_envelope(tc, e, f) == pytest.approx(snr_fft(h, dt), rel=5e-3)
+    assert snr_envelope(tc, e, f, SCIRD) == pytest.approx(snr_fft(h, dt, SCIRD), rel=5e-3)
 
 
 def test_case2_envelope_snr_within_one_percent_of_fft(paper_config, teukolsky):
@@ -112,10 +117,10 @@ def test_case2_envelope_snr_within_one_percent_of_fft(paper_config, teukolsky):
     case = paper_config["cases"]["case2"]
     inspiral = case_inspiral(case, teukolsky, TorqueModel.power_law(-8.6e-5, 4.0),
                              paper_config["trajectory"])
-    inj = calibrated_injection(case, inspiral, 10.0)
+    inj = calibrated_injection(case, inspiral, 10.0, SCIRD)
     assert inj["snr_exact"] == pytest.approx(case["snr"], rel=1e-12)
     assert inj["snr"] == pytest.approx(inj["snr_exact"], rel=0.01)
-    assert snr_fft((inj["h_I"], inj["h_II"]), 10.0) == pytest.approx(case["snr"], rel=1e-9)
+    assert snr_fft((inj["h_I"], inj["h_II"]), 10.0, SCIRD) == pytest.approx(case["snr"], rel=1e-9)
 
 
 def test_command_line_snr_and_waveform(root, tmp_path):
@@ -138,7 +143,7 @@ def test_command_line_snr_and_waveform(root, tmp_path):
     with xr.open_dataset(tmp_path / "w.nc") as ds:
         assert ds.attrs["D_L_Gpc"] == pytest.approx(out["D_L_Gpc"], rel=1e-12)
         assert snr_fft((ds["h_I"].values.astype(float), ds["h_II"].values.astype(float)),
-                       30.0) == pytest.approx(50.0, rel=1e-5)
+                       30.0, SCIRD) == pytest.approx(50.0, rel=1e-5)
     bad = subprocess.run(base + ["snr"] + args + ["--set", "a=1.2"], capture_output=True,
                          text=True)
     assert bad.returncode == 2 and "cases.short_type_II.a" in bad.stderr

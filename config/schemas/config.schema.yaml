@@ -57,8 +57,19 @@ properties:
       dt_s: {type: number, exclusiveMinimum: 0, maximum: 100, default: 10.0,
              description: "cadence of full-rate waveforms [s]"}
       noise_curve: {enum: [scird, scird_reddened], default: scird, description: "LISA noise PSD"}
+      confusion: {type: boolean, default: false,
+                  description: "add the Galactic confusion foreground (Karnesis et al. 2021)"}
       taper: {type: number, minimum: 0, maximum: 0.5, default: 0.0,
               description: "Tukey taper fraction of the exact FFT inner product"}
+  likelihood:
+    type: object
+    additionalProperties: false
+    properties:
+      check_points: {type: integer, minimum: 2, maximum: 1000, default: 20,
+                     description: "points of the fast-versus-exact ln L check per case"}
+      check_radius: {type: number, exclusiveMinimum: 0, maximum: 10, default: 3.0,
+                     description: "radius of the check's Fisher ellipse [sigma]"}
+      seed: {type: integer, minimum: 0, default: 1, description: "seed of the check's points"}
   sampler:
     type: object
     description: Sampler settings (inference issue).

@@ -1,13 +1,16 @@
-"""Command line for audits and ad-hoc use: ``python -m emrigas {snr,waveform} ...``.
+"""Command line for audits and ad-hoc use: ``python -m emrigas {snr,waveform,loglike} ...``.
 
     python -m emrigas snr --case case1
     python -m emrigas snr --case case2 --set q=2e-3 --set waveform.noise_curve=scird_reddened
     python -m emrigas waveform --case case2 --out /tmp/case2.nc
+    python -m emrigas loglike --case case2_analytic --param n=4.1 --param r0=15.4871 --exact
 
 ``--set key=value`` overrides a case key (``q=...``) or a dotted global key
 (``waveform.dt_s=5``); values are parsed as YAML. The config is validated as in the workflow.
-``snr`` prints JSON; ``waveform`` writes the same netCDF as the injection_waveform rule.
-(``loglike`` arrives with the fast likelihood.)
+``snr`` prints JSON; ``waveform`` writes the same netCDF as the injection_waveform rule;
+``loglike`` prints the fast (and with ``--exact`` the FFT) ln L of the case's injection at the
+template parameters ``--param name=value`` (names of ``likelihood.PARAMETERS``; the others
+stay at the injection with the expected A and n).
 """
 
 import argparse
@@ -32,8 +35,10 @@ def _apply_overrides(cfg, case_name, items):
 
 
 def _injection(cfg, case_name, root):
+    from .constants import YRSID_SI
     from .fluxes import flux_from_config
     from .likelihood import calibrated_injection
+    from .noise import noise_from_config
     from .torque_tables import preprocess, read_table, surrogate_dataset
     from .torques import torque_from_case
     from .trajectory import case_inspiral
@@ -53,16 +58,20 @@ def _injection(cfg, case_name, root):
     torque = torque_from_case(case, table)
     inspiral = case_inspiral(case, flux, torque, cfg["trajectory"])
     wf = cfg["waveform"]
-    return calibrated_injection(case, inspiral, wf["dt_s"], wf["noise_curve"], wf["taper"]), torque
+    noise = noise_from_config(wf, case["T_obs"] * YRSID_SI)
+    return calibrated_injection(case, inspiral, wf["dt_s"], noise, wf["taper"]), torque, table, flux
 
 
 def main(argv=None):
     parser = argparse.ArgumentParser(prog="python -m emrigas", description=__doc__.split("\n")[0])
-    parser.add_argument("command", choices=["snr", "waveform"])
+    parser.add_argument("command", choices=["snr", "waveform", "loglike"])
     parser.add_argument("--config", default="config/config.yaml")
     parser.add_argument("--case", required=True)
     parser.add_argument("--set", action="append", default=[], metavar="KEY=VALUE")
     parser.add_argument("--out", help="netCDF path (waveform)")
+    parser.add_argument("--param", action="append", default=[], metavar="NAME=VALUE",
+                        help="template parameter (loglike)")
+    parser.add_argument("--exact", action="store_true", help="also the FFT ln L (loglike)")
     args = parser.parse_args(argv)
 
     from .config import ConfigError, validate_config
@@ -76,10 +85,32 @@ def main(argv=None):
         validate_config(cfg, root / "config/schemas/config.schema.yaml", root=root)
     except ConfigError as err:
         parser.exit(2, f"{err}\n")
-    inj, torque = _injection(cfg, args.case, root)
+    from .likelihood import PARAMETERS
+
+    params = {}
+    for item in args.param:
+        name, _, value = item.partition("=")
+        if name not in PARAMETERS:
+            parser.error(f"--param {name!r}: allowed {', '.join(PARAMETERS)}")
+        params[name] = float(value)
+    inj, torque, table, flux = _injection(cfg, args.case, root)
     summary = {"case": args.case, "D_L_Gpc": inj["D_L_Gpc"], "snr_exact": inj["snr_exact"],
                "snr_envelope": inj["snr"], "noise_curve": cfg["waveform"]["noise_curve"],
                "torque_model": torque.label}
+    if args.command == "loglike":
+        from .likelihood import CaseLikelihood
+        from .torques import expected_power_law
+
+        case = cfg["cases"][args.case]
+        like = CaseLikelihood(case, flux, torque, expected_power_law(case, table),
+                              cfg["trajectory"], cfg["waveform"], inj["D_L_Gpc"])
+        theta = like.theta_expected.copy()
+        for name, value in params.items():
+            theta[PARAMETERS.index(name)] = value
+        summary["theta"] = dict(zip(PARAMETERS, map(float, theta)))
+        summary["lnL_fast"] = float(like.fast(theta))
+        if args.exact:
+            summary["lnL_exact"] = float(like.exact(theta))
     if args.command == "waveform":
         if not args.out:
             parser.error("waveform needs --out")

@@ -211,8 +211,9 @@ class FluxModel:
 
     DEGREE = 5
 
-    def __init__(self, kind, tx, ty, c, r_max, source):
+    def __init__(self, kind, tx, ty, c, r_max, source, spin_range=(0.0, 0.9999)):
         self.kind = kind
+        self.spin_range = tuple(float(s) for s in spin_range)  # where the model is valid
         self.tx, self.ty, self.c = tx, ty, c
         self.r_max = float(r_max)
         self.source = source
@@ -240,7 +241,8 @@ class FluxModel:
         spline = RectBivariateSpline(u, xs, ratio[::-1], kx=cls.DEGREE, ky=cls.DEGREE, s=0)
         tx, ty = spline.get_knots()  # full knot vectors, boundary knots repeated k + 1 times
         c = np.ascontiguousarray(spline.get_coeffs())
-        return cls(FLUX_TEUKOLSKY, tx, ty, c, r_max, f"Teukolsky table {path}")
+        return cls(FLUX_TEUKOLSKY, tx, ty, c, r_max, f"Teukolsky table {path}",
+                   (spins.min(), spins.max()))
 
     @property
     def args(self):

@@ -184,8 +184,32 @@ def torque_from_case(case, torque_table=None):
 def injection_torque(case, torque_files):
     """The injection's TorqueModel from a case config and the rule's preprocessed torque files
     (``results/torques/<case>.nc``; empty when the torque is analytic)."""
+    return torque_from_case(case, torque_table_of(torque_files))
+
+
+def expected_power_law(case, torque_table=None):
+    """(A, n) a power-law template should recover for a case's injection: the table's
+    A_expected and n = 4 (paper Sec. III), the configured power law itself, the Type I(/II)
+    amplitude at r = 10 M1 with n = 4, or (0, 0) for no torque. ``torque_table`` is the
+    preprocessed table Dataset, as for ``torque_from_case``."""
+    tq = case["torque"]
+    if tq["source"] == "table":
+        return float(torque_table.attrs["A_expected"]), float(torque_table.attrs["n_expected"])
+    if tq["source"] == "power_law":
+        amp = torque_table.attrs["A_expected"] if tq["A"] == "expected" else tq["A"]
+        return float(amp), float(tq["n"])
+    if tq["source"] in ("type_I", "type_II"):
+        amp = amplitude_type_I(case["Sigma0"], case["Mach"], case["M1"])
+        if tq["source"] == "type_II":
+            amp *= type_II_suppression(case["q"], case["Mach"], case["alpha"])
+        return amp, 4.0
+    return 0.0, 0.0
+
+
+def torque_table_of(torque_files):
+    """The preprocessed torque Dataset among a rule's inputs, or None."""
     if not torque_files:
-        return torque_from_case(case)
+        return None
     import xarray as xr
 
-    return torque_from_case(case, xr.load_dataset(torque_files[0]))
+    return xr.load_dataset(torque_files[0])

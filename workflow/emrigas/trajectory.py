@@ -277,3 +277,19 @@ def case_inspiral(case, flux, torque, traj_cfg):
                                   t_obs_s, flux, torque, t_out_s=t_out_s, **tol)
 
     return inspiral
+
+
+@njit(cache=True)
+def _drdt_array(r, a, q, fk, tx, ty, c, k, r_max, tk, tp, tb, tc):
+    cx, pre = flux_at_spin(a, fk, tx, ty, c, k, r_max)
+    work = np.empty(3 * (k + 1))
+    out = np.empty(r.size)
+    for i in range(r.size):
+        out[i] = rhs(r[i], a, q, fk, ty, cx, k, r_max, pre, work, tk, tp, tb, tc)[0]
+    return out
+
+
+def drdt(r, a, q, flux, torque):
+    """dr/dt [1/1, M1 per M1] of the inspiral at radii r [M1] (the right-hand side above)."""
+    return _drdt_array(np.ascontiguousarray(r, float), float(a), float(q), *flux.args,
+                       *torque.args)

@@ -57,37 +57,53 @@ def _antenna(t, theta_s, phi_s, theta_k, phi_k):
 
 
 @njit(cache=True)
+def inclination(theta_s, phi_s, theta_k, phi_k):
+    """L.n: cosine of the angle between the orbital angular momentum (along the spin) and the
+    line of sight."""
+    return (math.cos(theta_s) * math.cos(theta_k)
+            + math.sin(theta_s) * math.sin(theta_k) * math.cos(phi_k - phi_s))
+
+
+@njit(cache=True)
+def envelope_node(t, om, m1_s, m2_over_d, ln, theta_s, phi_s, theta_k, phi_k):
+    """Complex envelopes H_I, H_II, the Doppler phase Phi_D [rad] and f_gw [Hz] at time t [s]
+    for orbital frequency ``om`` [1/M1]; ``m2_over_d`` = M2 [s] / D [s]. The strain of channel
+    alpha is Re[H_alpha e^{i (2 Phi_phi + Phi_D)}]."""
+    f_gw = om / (math.pi * m1_s)
+    amp = 0.5 * SQRT3 * om ** (2.0 / 3.0) * m2_over_d
+    phibar = 2.0 * math.pi * t / YRSID_SI
+    doppler = 2.0 * math.pi * f_gw * AU_S * math.sin(theta_s) * math.cos(phibar - phi_s)
+    fp1, fx1, fp2, fx2 = _antenna(t, theta_s, phi_s, theta_k, phi_k)
+    cp, cx = 2.0 * amp * (1.0 + ln * ln), 4.0 * amp * ln
+    return complex(cp * fp1, cx * fx1), complex(cp * fp2, cx * fx2), doppler, f_gw
+
+
+@njit(cache=True)
 def _aak(t, r, phi, a, m1_msun, m2_msun, d_gpc, theta_s, phi_s, theta_k, phi_k, h1, h2):
     m1_s = m1_msun * MTSUN_SI
-    ln = (math.cos(theta_s) * math.cos(theta_k)
-          + math.sin(theta_s) * math.sin(theta_k) * math.cos(phi_k - phi_s))
+    m2_over_d = m2_msun * MTSUN_SI / (d_gpc * GPC_S)
+    ln = inclination(theta_s, phi_s, theta_k, phi_k)
     for i in range(t.size):
         om = 1.0 / (r[i] * math.sqrt(r[i]) + a)  # Omega [1/M1]
-        f_gw = om / (math.pi * m1_s)
-        amp = om ** (2.0 / 3.0) * m2_msun * MTSUN_SI / (d_gpc * GPC_S)
-        phibar = 2.0 * math.pi * t[i] / YRSID_SI
-        psi = 2.0 * phi[i] + 2.0 * math.pi * f_gw * AU_S * math.sin(theta_s) * math.cos(phibar - phi_s)
-        a_plus = 2.0 * amp * (1.0 + ln * ln) * math.cos(psi)
-        a_cross = -4.0 * amp * ln * math.sin(psi)
-        fp1, fx1, fp2, fx2 = _antenna(t[i], theta_s, phi_s, theta_k, phi_k)
-        h1[i] = 0.5 * SQRT3 * (fp1 * a_plus + fx1 * a_cross)
-        h2[i] = 0.5 * SQRT3 * (fp2 * a_plus + fx2 * a_cross)
+        e1, e2, doppler, _ = envelope_node(t[i], om, m1_s, m2_over_d, ln, theta_s, phi_s,
+                                           theta_k, phi_k)
+        phase = complex(math.cos(2.0 * phi[i] + doppler), math.sin(2.0 * phi[i] + doppler))
+        h1[i] = (e1 * phase).real
+        h2[i] = (e2 * phase).real
 
 
 @njit(cache=True)
 def _envelope_power(t, r, a, m1_msun, m2_msun, d_gpc, theta_s, phi_s, theta_k, phi_k, out):
     """sum over channels of |H_alpha|^2 and f_gw [Hz] at each time (for the envelope SNR)."""
     m1_s = m1_msun * MTSUN_SI
-    ln = (math.cos(theta_s) * math.cos(theta_k)
-          + math.sin(theta_s) * math.sin(theta_k) * math.cos(phi_k - phi_s))
+    m2_over_d = m2_msun * MTSUN_SI / (d_gpc * GPC_S)
+    ln = inclination(theta_s, phi_s, theta_k, phi_k)
     f = np.empty(t.size)
     for i in range(t.size):
         om = 1.0 / (r[i] * math.sqrt(r[i]) + a)
-        f[i] = om / (math.pi * m1_s)
-        amp = om ** (2.0 / 3.0) * m2_msun * MTSUN_SI / (d_gpc * GPC_S)
-        fp1, fx1, fp2, fx2 = _antenna(t[i], theta_s, phi_s, theta_k, phi_k)
-        cp, cx = 2.0 * (1.0 + ln * ln), 4.0 * ln
-        out[i] = 0.75 * amp * amp * ((cp * fp1) ** 2 + (cx * fx1) ** 2 + (cp * fp2) ** 2 + (cx * fx2) ** 2)
+        e1, e2, _, f[i] = envelope_node(t[i], om, m1_s, m2_over_d, ln, theta_s, phi_s,
+                                        theta_k, phi_k)
+        out[i] = abs(e1) ** 2 + abs(e2) ** 2
     return f
 
 

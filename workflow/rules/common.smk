@@ -47,6 +47,8 @@ def torque_input(wildcards):
 def final_targets():
     targets = expand("results/{case}/injection/trajectory.nc", case=CASES)
     targets += ["results/checks/vacuum_plunge.csv", "results/checks/distances.csv"]
+    targets += expand("results/{case}/fisher.nc", case=CASES)
+    targets.append("results/checks/likelihood_accuracy.csv")
     if TABLE_CASES:
         targets.append("results/paper/figures/torques.pdf")
     return targets

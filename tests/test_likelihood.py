@@ -1,0 +1,138 @@
+"""The 12-parameter likelihood: the fast envelope ln L against the exact FFT ln L
+(physics.md section 7), identities of ln L and the Fisher matrix, and its physical domain."""
+
+import numpy as np
+import pytest
+from scipy.stats import kendalltau
+
+from emrigas.likelihood import (CaseLikelihood, ExactLikelihood, FastLikelihood, InjectionData,
+                                ellipse_points, physical)
+from emrigas.noise import NoiseModel
+from emrigas.torques import TorqueModel
+
+WAVEFORM = {"dt_s": 10.0, "noise_curve": "scird", "taper": 1.0e-4}
+
+
+def _setup(case, flux, traj, amp, n, snr, waveform=WAVEFORM):
+    """CaseLikelihood for a power-law injection at the distance of the given fast SNR."""
+    torque = TorqueModel.power_law(amp, n)
+    unit = CaseLikelihood(case, flux, torque, (amp, n), traj, waveform, 1.0)
+    return CaseLikelihood(case, flux, torque, (amp, n), traj, waveform,
+                          np.sqrt(unit.fast.data.dd) / snr)
+
+
+@pytest.fixture(scope="module")
+def case2(paper_config, teukolsky):
+    """Paper case 2 (0.2 yr, SNR 200) injected with its expected power law (case2_analytic)."""
+    return _setup(paper_config["cases"]["case2"], teukolsky, paper_config["trajectory"],
+                  -8.58e-5, 4.0, 200.0)
+
+
+@pytest.fixture(scope="module")
+def short(root, teukolsky):
+    """The test config's short_powerlaw case (SNR 50): from r0 = 6 it plunges after 1.8 days,
+    ending abruptly at f_gw = 14.5 mHz. The broadband leakage of that end aliases in a 10 s
+    FFT reference, whose ln L moves by up to 0.05 at 2 s; the reference here uses 2 s."""
+    import yaml
+
+    cfg = yaml.safe_load((root / "config/test.yaml").read_text())
+    return _setup(cfg["cases"]["short_powerlaw"], teukolsky, cfg["trajectory"], -8.58e-5, 4.0,
+                  50.0, dict(WAVEFORM, dt_s=2.0))
+
+
+@pytest.mark.parametrize("name", ["case2", "short"])
+def test_fast_matches_exact_in_the_fisher_ellipse(name, request):
+    """|ln L_fast - ln L_exact| <= 0.1 at 20 random points within the 3-sigma Fisher ellipse
+    of the injection, and both order the points identically (the issue's contract)."""
+    like = request.getfixturevalue(name)
+    points = ellipse_points(like.theta_expected, like.fisher(), 20, 3.0, seed=2)
+    fast = np.array([like.fast(p) for p in points])
+    exact = np.array([like.exact(p) for p in points])
+    assert np.all(np.isfinite(exact))
+    assert np.max(np.abs(fast - exact)) <= 0.1
+    assert np.array_equal(np.argsort(fast), np.argsort(exact))
+    assert kendalltau(fast, exact).statistic == pytest.approx(1.0)
+    assert exact.min() < -0.5  # the points probe the ellipse, not just its centre
+
+
+def test_likelihood_vanishes_at_the_injection(case2):
+    """Noise-free data equal to the template: ln L = 0 at the injection, exactly for the FFT
+    reference and to the quadrature error for the fast one (<d|d> by Gauss-Legendre in t,
+    <d|h> and <h|h> over Gauss nodes in r: three independent quadratures)."""
+    theta = case2.theta_expected
+    dd, dh, hh = case2.fast.terms(theta)
+    assert dh == pytest.approx(dd, rel=1e-9) and hh == pytest.approx(dd, rel=1e-9)
+    assert abs(case2.fast(theta)) < 1e-4
+    assert abs(case2.exact(theta)) < 1e-10  # exp(ln M) round-off only
+
+
+def test_fisher_distance_element_is_snr_over_distance(case2):
+    """h is proportional to 1/D_L, so <dh/dD|dh/dD> = SNR^2 / D_L^2 exactly: a check of the
+    finite-difference Fisher matrix, which is also symmetric positive definite."""
+    fisher = case2.fisher()
+    snr2 = case2.fast.data.dd
+    assert fisher[5, 5] == pytest.approx(snr2 / case2.d_l_gpc**2, rel=1e-3)
+    assert np.allclose(fisher, fisher.T)
+    assert np.all(np.linalg.eigvalsh(fisher) > 0)
+
+
+def test_fast_likelihood_converges_with_quadrature_order(case2, teukolsky, paper_config):
+    """12 Gauss nodes per panel (the default) against 20 nodes on twice as many panels and a
+    4x finer data grid: ln L agrees to 1e-3 across the ellipse."""
+    data = case2.fast.data
+    fine = FastLikelihood(InjectionData(case2.case, teukolsky, case2.torque,
+                                        paper_config["trajectory"], case2.d_l_gpc, case2.noise,
+                                        10.0, 1e-4, n_grid=2**19, panel_yr=0.05, refine_ratio=2),
+                          teukolsky, paper_config["trajectory"], nq=20)
+    assert fine.data.bounds.size > data.bounds.size
+    for theta in ellipse_points(case2.theta_expected, case2.fisher(), 8, 3.0, seed=3):
+        assert case2.fast(theta) == pytest.approx(fine(theta), abs=1e-3)
+
+
+def test_data_interpolation_matches_the_integrator(case2, teukolsky, paper_config):
+    """The data's Hermite interpolants of r(t) and Phi_phi(t) against the DOP853 dense output
+    at random times (r to 1e-9 M1; Phi_phi, evaluated inside the kernel, to 1e-5 rad)."""
+    from emrigas.likelihood import _hermite, _locate
+    from emrigas.trajectory import integrate_inspiral
+
+    data, case = case2.fast.data, case2.case
+    t = np.sort(np.random.default_rng(4).uniform(0, data.t_end_s, 200))
+    ins = integrate_inspiral(case["M1"], case["q"], case["a"], case["r0"], case["Phi0"],
+                             data.t_obs_s, teukolsky, case2.torque, t_out_s=t)
+    r = np.array([data.r_at(x) for x in t])
+    phi = np.array([_hermite(data.phi, data.omega, *_locate(data.grid, x, data.t_end_s))
+                    for x in t])
+    assert np.max(np.abs(r - ins.r)) < 1e-9
+    assert np.max(np.abs(phi - ins.phi_phi)) < 1e-5
+
+
+@pytest.mark.parametrize("index, value", [
+    (2, 1.0), (2, 0.99), (2, -0.1),  # a >= 1, beyond the flux table, negative
+    (3, 2.0),  # r0 inside the ISCO
+    (0, np.log(1e10)), (1, np.log(1e6) + np.log(0.5)),  # M1 too heavy, q = 0.5
+    (5, 0.0), (6, 1.5), (8, -1.2), (4, np.nan),
+    (10, -50.0),  # an outward torque stronger than the GW flux: the orbit grows
+])
+def test_outside_the_domain_is_minus_infinity(case2, index, value):
+    theta = case2.theta_expected.copy()
+    theta[index] = value
+    assert case2.fast(theta) == -np.inf
+    if index != 10:  # the exact reference checks the same domain before integrating
+        assert case2.exact(theta) == -np.inf
+
+
+def test_physical_parameters_roundtrip(case2):
+    """theta uses ln masses and cosines of the polar angles (paper Sec. IV)."""
+    m1, q, a, r0, *_ = physical(case2.theta_expected)
+    case = case2.case
+    assert m1 == pytest.approx(case["M1"]) and q == pytest.approx(case["q"])
+    assert (a, r0) == (case["a"], case["r0"])
+
+
+def test_exact_likelihood_with_noise_model_choice(case2, teukolsky, paper_config):
+    """The reference records its noise curve: the reddened SciRD curve changes ln L."""
+    theta = case2.theta_expected.copy()
+    theta[11] += 0.5
+    other = ExactLikelihood(case2.case, teukolsky, case2.torque, paper_config["trajectory"],
+                            case2.d_l_gpc, NoiseModel("scird_reddened"), 10.0, 1e-4)
+    assert other(theta) != pytest.approx(case2.exact(theta), rel=1e-3)
