@@ -17,6 +17,8 @@ include: "workflow/rules/fluxes.smk"
 include: "workflow/rules/torques.smk"
 include: "workflow/rules/trajectories.smk"
 include: "workflow/rules/likelihood.smk"
+include: "workflow/rules/disk.smk"
+include: "workflow/rules/paper.smk"
 
 
 rule all:

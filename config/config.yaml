@@ -65,9 +65,25 @@ likelihood:
   check_points: 20
   check_radius: 3.0
   seed: 1
-# Filled by the inference issue.
+# Nested sampling (dynesty) and the priors of every case.
 sampler:
   name: dynesty
+  nlive: 300
+  bound: multi
+  sample: rslice
+  dlogz: 0.5
+  checkpoint_every: 60
+  seed: 1
+  priors:
+    default_width_sigma: 10.0
+    A: [-2.0e-4, 2.0e-4]
+    n: [0.0, 10.0]
+
+# Disk-model inversion of the (A, n) posterior (paper Sec. V, Fig. 7): log-uniform priors.
+disk:
+  cases: [case1]
+  log10_alpha: [-3.0, 0.0]
+  log10_f_Edd: [-2.0, 3.0]
 
 cases:
   case1:
@@ -124,6 +140,11 @@ cases:
     T_obs: 4.0
     snr: 100.0
     paper: {D_L_Gpc: 2.13}           # the paper's value, for comparison only
+    # The spin is 2.3 deg from the ecliptic pole: phi_K is nearly degenerate and ln L is not
+    # quadratic in cos(theta_K) at 0.9992, so the Fisher matrix has no sigma for either.
+    priors:
+      cos_theta_K: [0.98, 1.0]
+      phi_K: [0.0, 6.283185307179586]
     torque:
       source: table
       table: q1e-3_alpha0.01

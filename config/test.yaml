@@ -23,6 +23,30 @@ likelihood:
   check_radius: 3.0
   seed: 1
 
+# Nested sampling (dynesty) and the priors of every case.
+sampler:
+  name: dynesty
+  nlive: 60
+  bound: multi
+  sample: rslice
+  dlogz: 1.0
+  maxcall: 20000
+  checkpoint_every: 2
+  seed: 1
+  priors:
+    default_width_sigma: 6.0
+    Phi0: [0.0, 6.283185307179586]
+    cos_theta_K: [-1.0, 1.0]
+    phi_K: [0.0, 6.283185307179586]
+    A: [-1.0e-3, 1.0e-3]
+    n: [0.0, 8.0]
+
+# Disk-model inversion of the (A, n) posterior (paper Sec. V, Fig. 7): log-uniform priors.
+disk:
+  cases: [short_powerlaw]
+  log10_alpha: [-3.0, 0.0]
+  log10_f_Edd: [-2.0, 3.0]
+
 cases:
   short_table:
     M1: 1.0e+6

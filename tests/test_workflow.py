@@ -76,6 +76,48 @@ def test_test_config_dag_runs_end_to_end(tmp_path):
         assert ds.attrs["D_L_Gpc"] > 0
     assert (work / "logs/injection_trajectory/short_powerlaw.log").exists()
     assert (work / "benchmarks/rules/injection_trajectory/short_powerlaw.tsv").exists()
+    # likelihood, inference and paper products
+    for name in ("likelihood_accuracy", "inference"):
+        rows = (work / f"results/checks/{name}.csv").read_text().splitlines()
+        assert len(rows) == 4, rows
+    with xr.open_dataset(work / "results/short_powerlaw/posterior.nc") as ds:
+        assert ds.sizes["parameter"] == 12 and ds["samples"].attrs["units"]
+        assert list(ds["parameter_units"].values[:2]) == ["ln(Msun)", "ln(Msun)"]
+        for key in ("logz", "logzerr", "n_likelihood_calls", "wall_time_s", "summary",
+                    "sampler_settings", "git_commit"):
+            assert key in ds.attrs
+    with xr.open_dataset(work / "results/short_powerlaw/posterior_vacuum.nc") as ds:
+        assert ds.sizes["parameter"] == 10
+    with xr.open_dataset(work / "results/short_powerlaw/residual.nc") as ds:
+        assert ds.attrs["snr_residual_torque"] >= 0 and ds["residual_I_torque"].attrs["units"]
+    assert (work / "results/paper/figures/corner_intrinsic_short_table.png").exists()
+    assert (work / "results/paper/figures/corner_overlay.png").exists()
+    assert (work / "results/paper/figures/residuals.png").exists()
+    assert "SURROGATE" in (work / "results/paper/claims.md").read_text()
+    assert not (work / "checkpoints/short_powerlaw/posterior.pkl").exists()
+    assert (work / "results/paper/index.md").exists()
+    assert "\\begin{tabular}" in (work / "results/paper/table1.tex").read_text()
+    with xr.open_dataset(work / "results/short_powerlaw/disk_constant_mach.nc") as ds:
+        assert ds.attrs["f_Edd_paper"] == 287.0 and "f_Edd_definition" in ds.attrs
+
+    # the report and the rule graph of the test config
+    test_cfg = ["--configfile", "config/test.yaml"]
+    res = _run(["--report", "results/report.html"] + test_cfg, work)
+    assert res.returncode == 0, res.stdout + res.stderr
+    assert (work / "results/report.html").stat().st_size > 100_000
+    res = _run(["--rulegraph"] + test_cfg, work)
+    assert res.returncode == 0 and "digraph" in res.stdout and "posterior" in res.stdout
+
+    # complete: nothing to do; a change to one case reruns that case's jobs only
+    res = _run(["-n", "--cores", "2"] + test_cfg, work)
+    assert res.returncode == 0 and "Nothing to be done" in res.stdout + res.stderr
+    cfg = yaml.safe_load((work / "config/test.yaml").read_text())
+    cfg["cases"]["short_type_II"]["Phi0"] = 1.0
+    (work / "config/changed.yaml").write_text(yaml.safe_dump(cfg))
+    res = _run(["-n", "--cores", "2", "--configfile", "config/changed.yaml"], work)
+    planned = [line for line in (res.stdout + res.stderr).splitlines()
+               if line.strip().startswith("wildcards:")]
+    assert planned and all("short_type_II" in line for line in planned), planned
 
 
 def test_bad_config_fails_before_any_job(tmp_path):
@@ -88,3 +130,28 @@ def test_bad_config_fails_before_any_job(tmp_path):
     assert res.returncode != 0
     assert "cases.short_powerlaw.q" in res.stdout + res.stderr
     assert not (work / "results").exists()
+
+
+def test_adding_a_case_adds_all_its_jobs(tmp_path):
+    """A new case in a copy of the test config gets every per-case job of the DAG."""
+    work = _copy_workflow(tmp_path)
+    cfg = yaml.safe_load((work / "config/test.yaml").read_text())
+    cfg["cases"]["short_new"] = dict(cfg["cases"]["short_powerlaw"], r0=6.5)
+    (work / "config/added.yaml").write_text(yaml.safe_dump(cfg))
+    res = _run(["-n", "--cores", "2", "--configfile", "config/added.yaml"], work)
+    assert res.returncode == 0, res.stderr
+    out = res.stdout + res.stderr
+    for path in ("injection/trajectory.nc", "vacuum/trajectory.nc", "injection/waveform.nc",
+                 "fisher.nc", "likelihood_check.nc", "posterior.nc", "posterior_vacuum.nc",
+                 "residual.nc"):
+        assert f"results/short_new/{path}" in out, path
+    assert "results/paper/figures/corner_intrinsic_short_new.pdf" in out
+
+
+def test_slurm_profile_builds_the_dag(tmp_path):
+    """`snakemake --profile profiles/slurm -n`: the executor plugin is installed; no cluster."""
+    work = _copy_workflow(tmp_path)
+    shutil.copytree(ROOT / "profiles", work / "profiles")
+    res = _run(["--profile", "profiles/slurm", "-n"], work)
+    assert res.returncode == 0, res.stdout + res.stderr
+    assert "posterior" in res.stdout + res.stderr

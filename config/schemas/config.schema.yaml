@@ -70,15 +70,56 @@ properties:
       check_radius: {type: number, exclusiveMinimum: 0, maximum: 10, default: 3.0,
                      description: "radius of the check's Fisher ellipse [sigma]"}
       seed: {type: integer, minimum: 0, default: 1, description: "seed of the check's points"}
+  disk:
+    type: object
+    additionalProperties: false
+    description: Disk-model inversion of the (A, n) posteriors (paper Sec. V).
+    properties:
+      cases: {type: array, items: {type: string}, description: "cases to invert (Fig. 7)"}
+      log10_alpha: {type: array, items: {type: number}, minItems: 2, maxItems: 2,
+                    description: "log-uniform prior range of the viscosity alpha"}
+      log10_f_Edd: {type: array, items: {type: number}, minItems: 2, maxItems: 2,
+                    description: "log-uniform prior range of the Eddington ratio"}
   sampler:
     type: object
-    description: Sampler settings (inference issue).
+    additionalProperties: false
+    required: [nlive, bound, sample, dlogz]
+    description: dynesty settings and the default priors of every case.
+    properties:
+      name: {enum: [dynesty], default: dynesty}
+      nlive: {type: integer, minimum: 20, maximum: 10000, description: "live points"}
+      bound: {enum: [none, single, multi, balls, cubes]}
+      sample: {enum: [auto, unif, rwalk, slice, rslice]}
+      dlogz: {type: number, exclusiveMinimum: 0, description: "stopping criterion on ln Z"}
+      walks: {type: integer, minimum: 1}
+      maxcall: {type: integer, minimum: 1000, description: "cap on likelihood calls (tests)"}
+      checkpoint_every: {type: number, exclusiveMinimum: 0, default: 60,
+                         description: "seconds between checkpoints"}
+      seed: {type: integer, minimum: 0, default: 0}
+      priors: {$ref: "#/$defs/priors"}
   cases:
     type: object
     minProperties: 1
     propertyNames: {pattern: "^[A-Za-z][A-Za-z0-9_]*$"}
     additionalProperties: {$ref: "#/$defs/case"}
 $defs:
+  priors:
+    type: object
+    description: >
+      Uniform boxes: a parameter name (lnM1, lnM2, a, r0, Phi0, D_L, cos_theta_S, phi_S,
+      cos_theta_K, phi_K, A, n) maps to [lower, upper] or to {width_sigma: k} (injection +- k
+      Fisher sigmas); default_width_sigma applies to the others.
+    additionalProperties: false
+    properties:
+      default_width_sigma: {type: number, exclusiveMinimum: 0}
+    patternProperties:
+      "^(lnM1|lnM2|a|r0|Phi0|D_L|cos_theta_S|phi_S|cos_theta_K|phi_K|A|n)$":
+        oneOf:
+          - {type: array, items: {type: number}, minItems: 2, maxItems: 2}
+          - type: object
+            additionalProperties: false
+            required: [width_sigma]
+            properties: {width_sigma: {type: number, exclusiveMinimum: 0}}
   case:
     type: object
     additionalProperties: false
@@ -99,6 +140,7 @@ $defs:
       alpha: {type: number, exclusiveMinimum: 0, maximum: 1, description: "Shakura-Sunyaev viscosity"}
       Mach: {type: number, exclusiveMinimum: 1, description: "disk Mach number r/H"}
       T_obs: {type: number, exclusiveMinimum: 0, maximum: 10, description: "observation time [yr]"}
+      priors: {$ref: "#/$defs/priors"}
       snr: {type: number, exclusiveMinimum: 0, description: "target SNR that fixes D_L"}
       paper:
         type: object

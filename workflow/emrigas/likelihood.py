@@ -501,17 +501,23 @@ class ExactLikelihood:
         return -0.5 * inner_product_fft(res, None, self.dt_s, self.noise, self.taper)
 
 
-def fisher_matrix(like, theta0, steps=None, n_iter=3):
+def fisher_matrix(like, theta0, steps=None, n_iter=3, bounds=None):
     """F_ij = -d^2 ln L / dtheta_i dtheta_j at theta0 by central differences of ``like``.
 
     ``like`` should have its maximum (ln L = 0) at theta0, i.e. data = the template at theta0;
     then F is the Fisher matrix <d_i h|d_j h>. Steps start at ``steps`` and are reset to the
     conditional 1-sigma widths 1/sqrt(F_ii) ``n_iter`` times, so that each difference moves
     ln L by O(1), well inside the quadratic regime and far above the quadrature noise.
+    ``bounds`` maps a parameter index to its (lower, upper) domain: steps stay within 45% of
+    the distance to it (e.g. cos theta_K = 0.9992 for case 3).
     """
     theta0 = np.asarray(theta0, float)
     nd = theta0.size
     h = np.full(nd, 1e-6) if steps is None else np.asarray(steps, float).copy()
+    h_max = np.full(nd, np.inf)
+    for i, (lo, hi) in (bounds or {}).items():
+        h_max[i] = 0.45 * min(theta0[i] - lo, hi - theta0[i])
+    h = np.minimum(h, h_max)
     l0 = like(theta0)
     for it in range(n_iter + 1):
         diag = np.empty(nd)
@@ -520,7 +526,7 @@ def fisher_matrix(like, theta0, steps=None, n_iter=3):
             e[i] = h[i]
             diag[i] = -(like(theta0 + e) - 2.0 * l0 + like(theta0 - e)) / h[i] ** 2
         if it < n_iter:
-            h = np.where(diag > 0, 1.0 / np.sqrt(np.abs(diag)), 10.0 * h)
+            h = np.minimum(np.where(diag > 0, 1.0 / np.sqrt(np.abs(diag)), 10.0 * h), h_max)
     fisher = np.diag(diag)
     for i in range(nd):
         for j in range(i + 1, nd):
@@ -610,7 +616,8 @@ class CaseLikelihood:
 
     def fisher(self):
         """Fisher matrix at theta_expected (``fisher_matrix`` of ``reference``)."""
-        return fisher_matrix(self.reference, self.theta_expected)
+        cosines = {PARAMETERS.index(p): (-1.0, 1.0) for p in ("cos_theta_S", "cos_theta_K")}
+        return fisher_matrix(self.reference, self.theta_expected, bounds=cosines)
 
 
 def case_at(case, theta):

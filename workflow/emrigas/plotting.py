@@ -45,3 +45,81 @@ def torque_figure(datasets, names):
     fig.suptitle(surrogate_caption(datasets), fontsize=9, color="darkred")
     fig.tight_layout()
     return fig
+
+
+LABELS = {"lnM1": r"$\ln M_1/M_\odot$", "lnM2": r"$\ln M_2/M_\odot$", "a": r"$a/M_1$",
+          "r0": r"$r_0/M_1$", "Phi0": r"$\Phi_{\phi 0}$", "D_L": r"$D_L$ [Gpc]",
+          "cos_theta_S": r"$\cos\theta_S$", "phi_S": r"$\Phi_S$", "cos_theta_K": r"$\cos\theta_K$",
+          "phi_K": r"$\Phi_K$", "A": r"$A$", "n": r"$n$"}
+INTRINSIC = ("lnM1", "lnM2", "a", "A", "n")
+
+
+def corner_figure(posteriors, names, parameters=INTRINSIC, title=""):
+    """Corner plot of equal-weight samples of one or more posterior files (overlaid), with the
+    injection (expected A, n) marked; paper Figs. 4-6 and the appendix."""
+    import corner
+
+    fig = None
+    colors = ["tab:blue", "tab:orange", "tab:green", "tab:red"]
+    handles = []
+    for k, (ds, name) in enumerate(zip(posteriors, names)):
+        sel = [p for p in parameters if p in list(ds["parameter"].values)]
+        x = ds["samples"].sel(parameter=sel).values
+        truth = ds["injection"].sel(parameter=sel).values
+        fig = corner.corner(x, fig=fig, labels=[LABELS[p] for p in sel], color=colors[k],
+                            truths=truth, truth_color="k", quantiles=[0.05, 0.5, 0.95],
+                            show_titles=len(posteriors) == 1, title_fmt=".3g",
+                            hist_kwargs={"density": True}, plot_datapoints=False)
+        handles.append(plt.Line2D([], [], color=colors[k], label=name))
+    fig.legend(handles=handles + [plt.Line2D([], [], color="k", label="injection / expected")],
+               loc="upper right", fontsize=9)
+    if title:
+        fig.suptitle(title, fontsize=9, color="darkred")
+    return fig
+
+
+def residual_figure(residuals, names, n_bins=2000):
+    """Paper Fig. 3: channel-I residual of the best-fit torque template per case (max |h| per
+    time bin, so a 1e7-sample series stays readable), residual SNRs in the legend."""
+    fig, axes = plt.subplots(len(residuals), 1, figsize=(7, 2.2 * len(residuals)), squeeze=False)
+    for ax, ds, name in zip(axes[:, 0], residuals, names):
+        t = ds["t"].values / 86400.0
+        for model, color in (("vacuum", "tab:gray"), ("torque", "tab:blue")):
+            h = ds[f"residual_I_{model}"].values
+            edges = np.linspace(0, h.size, n_bins + 1).astype(int)
+            peak = np.maximum.reduceat(np.abs(h), edges[:-1])
+            ax.plot(t[edges[:-1]], peak, color=color, lw=0.7,
+                    label=f"{model} best fit, SNR = {ds.attrs[f'snr_residual_{model}']:.2f}")
+        ax.set_yscale("log")
+        ax.set_title(name, fontsize=9)
+        ax.set_ylabel(r"$|h_{\rm inj} - h_{\rm best}|_{\rm I}$")
+        ax.legend(fontsize=8)
+    axes[-1, 0].set_xlabel("t [days]")
+    fig.tight_layout()
+    return fig
+
+
+def disk_figure(datasets, bins=80):
+    """Paper Fig. 7: weighted (alpha, f_Edd) posterior samples of the disk models (50% and
+    90% regions of a weighted histogram), truth of the case config marked."""
+    fig, axes = plt.subplots(1, len(datasets), figsize=(4.6 * len(datasets), 4.0), squeeze=False)
+    for ax, ds in zip(axes[0], datasets):
+        w = ds["weight"].values
+        ok = w > 0
+        hist, xe, ye = np.histogram2d(ds["log10_f_Edd"].values[ok], ds["log10_alpha"].values[ok],
+                                      bins=bins, weights=w[ok])
+        order = np.sort(hist.ravel())[::-1]
+        cum = np.cumsum(order)
+        levels = sorted({order[min(np.searchsorted(cum, p), order.size - 1)] for p in (0.9, 0.5)})
+        ax.contourf(0.5 * (xe[1:] + xe[:-1]), 0.5 * (ye[1:] + ye[:-1]), hist.T,
+                    levels=levels + [hist.max() * 1.001], colors=["tab:blue", "navy"][:len(levels)],
+                    alpha=0.6)
+        ax.plot(np.log10(ds.attrs["f_Edd_true"]), np.log10(ds.attrs["alpha_true"]), "k*",
+                ms=12, label=f"truth: f_Edd = {ds.attrs['f_Edd_true']:.3g} (paper: 287)")
+        ax.set_xlabel(r"$\log_{10} f_{\rm Edd}$")
+        ax.set_ylabel(r"$\log_{10}\alpha$")
+        ax.set_title(f"{ds.attrs['model'].replace('_', ' ')} (n = {ds.attrs['n_model']:.2f})",
+                     fontsize=9)
+        ax.legend(fontsize=7, loc="lower right")
+    fig.tight_layout()
+    return fig

@@ -51,7 +51,11 @@ rule plot_torques:
         torques=expand("results/torques/{case}.nc", case=TABLE_CASES),
     output:
         pdf="results/paper/figures/torques.pdf",
-        png="results/paper/figures/torques.png",
+        png=report(
+            "results/paper/figures/torques.png",
+            caption="../report/torques.rst",
+            category="Torques",
+        ),
     params:
         cases=TABLE_CASES,
     threads: 1
