@@ -106,6 +106,10 @@ def disk_figure(datasets, bins=80):
     for ax, ds in zip(axes[0], datasets):
         w = ds["weight"].values
         ok = w > 0
+        if not ok.any():  # every A sample <= 0 (outward torque): no disk solution
+            ax.text(0.5, 0.5, "no disk solution:\nA <= 0 in every sample", ha="center",
+                    transform=ax.transAxes)
+            continue
         hist, xe, ye = np.histogram2d(ds["log10_f_Edd"].values[ok], ds["log10_alpha"].values[ok],
                                       bins=bins, weights=w[ok])
         order = np.sort(hist.ravel())[::-1]
