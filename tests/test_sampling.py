@@ -23,13 +23,14 @@ WAVEFORM = {"dt_s": 10.0, "noise_curve": "scird", "taper": 1.0e-4}
 @pytest.fixture(scope="module")
 def short(teukolsky):
     """short_powerlaw of the test config with a stronger torque (A = 2e-3, n = 2), which these
-    1.8 days from r0 = 6 constrain, at SNR 50."""
+    1.8 days from r0 = 6 constrain, at SNR 100 (at SNR 50 the sky angles of so short a signal
+    are far from Gaussian)."""
     cfg = yaml.safe_load((ROOT / "config/test.yaml").read_text())
     case, traj = cfg["cases"]["short_powerlaw"], cfg["trajectory"]
     torque = TorqueModel.power_law(2e-3, 2.0)
     unit = CaseLikelihood(case, teukolsky, torque, (2e-3, 2.0), traj, WAVEFORM, 1.0)
     like = CaseLikelihood(case, teukolsky, torque, (2e-3, 2.0), traj, WAVEFORM,
-                          np.sqrt(unit.fast.data.dd) / 50.0)
+                          np.sqrt(unit.fast.data.dd) / 100.0)
     sigma = np.sqrt(np.diag(np.linalg.inv(like.fisher())))
     lo, hi = prior_bounds(like.theta_expected, sigma, {"default_width_sigma": 6.0})
     return like, Posterior(like.fast, lo, hi)

@@ -113,7 +113,8 @@ def test_test_config_dag_runs_end_to_end(tmp_path):
     assert res.returncode == 0 and "Nothing to be done" in res.stdout + res.stderr
     cfg = yaml.safe_load((work / "config/test.yaml").read_text())
     cfg["cases"]["short_type_II"]["Phi0"] = 1.0
-    (work / "config/changed.yaml").write_text(yaml.safe_dump(cfg))
+    # key order kept: Snakemake compares params (dicts here) including their order
+    (work / "config/changed.yaml").write_text(yaml.safe_dump(cfg, sort_keys=False))
     res = _run(["-n", "--cores", "2", "--configfile", "config/changed.yaml"], work)
     planned = [line for line in (res.stdout + res.stderr).splitlines()
                if line.strip().startswith("wildcards:")]

@@ -554,8 +554,10 @@ def whitening(fisher):
     return vecs * np.sqrt(np.clip(vals, 0.0, None))
 
 
-def best_fit(like, theta_start, fisher, gtol=1e-6):
-    """Maximum of ``like`` found by BFGS from theta_start in Fisher-whitened coordinates.
+def best_fit(like, theta_start, fisher, gtol=1e-6, eps=1e-4):
+    """Maximum of ``like`` found by BFGS from theta_start in Fisher-whitened coordinates, with
+    finite-difference gradients of step ``eps`` sigma (much smaller steps drown the gradient
+    in the quadrature noise of the fast ln L).
 
     Local: for a table-torque injection start from the power-law fit to the table (A_fit,
     n_fit), not from A_expected, n = 4, whose basin may hold a worse local maximum.
@@ -565,7 +567,7 @@ def best_fit(like, theta_start, fisher, gtol=1e-6):
     root = whitening(fisher)
     theta_start = np.asarray(theta_start, float)
     res = minimize(lambda z: -like(theta_start + root @ z), np.zeros(theta_start.size),
-                   method="BFGS", options={"gtol": gtol, "maxiter": 5000})
+                   method="BFGS", options={"gtol": gtol, "eps": eps, "maxiter": 5000})
     return theta_start + root @ res.x, -res.fun
 
 

@@ -66,7 +66,11 @@ def corner_figure(posteriors, names, parameters=INTRINSIC, title=""):
         sel = [p for p in parameters if p in list(ds["parameter"].values)]
         x = ds["samples"].sel(parameter=sel).values
         truth = ds["injection"].sel(parameter=sel).values
+        # a collapsed run (e.g. the test config's call cap) has columns without spread
+        ranges = [1.0 if np.ptp(c) > 0 else (c[0] - max(1e-6 * abs(c[0]), 1e-12),
+                                             c[0] + max(1e-6 * abs(c[0]), 1e-12)) for c in x.T]
         fig = corner.corner(x, fig=fig, labels=[LABELS[p] for p in sel], color=colors[k],
+                            range=ranges,
                             truths=truth, truth_color="k", quantiles=[0.05, 0.5, 0.95],
                             show_titles=len(posteriors) == 1, title_fmt=".3g",
                             hist_kwargs={"density": True}, plot_datapoints=False)
@@ -99,7 +103,7 @@ def residual_figure(residuals, names, n_bins=2000):
     return fig
 
 
-def disk_figure(datasets, bins=80):
+def disk_figure(datasets, bins=50):
     """Paper Fig. 7: weighted (alpha, f_Edd) posterior samples of the disk models (50% and
     90% regions of a weighted histogram), truth of the case config marked."""
     fig, axes = plt.subplots(1, len(datasets), figsize=(4.6 * len(datasets), 4.0), squeeze=False)
@@ -124,6 +128,6 @@ def disk_figure(datasets, bins=80):
         ax.set_ylabel(r"$\log_{10}\alpha$")
         ax.set_title(f"{ds.attrs['model'].replace('_', ' ')} (n = {ds.attrs['n_model']:.2f})",
                      fontsize=9)
-        ax.legend(fontsize=7, loc="lower right")
+        ax.legend(fontsize=7, loc="upper left")
     fig.tight_layout()
     return fig

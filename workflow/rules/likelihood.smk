@@ -134,6 +134,7 @@ rule residual:
         torques=torque_input,
         torque="results/{case}/posterior.nc",
         vacuum="results/{case}/posterior_vacuum.nc",
+        fisher="results/{case}/fisher.nc",
     output:
         residual="results/{case}/residual.nc",
     params:
