@@ -59,8 +59,7 @@ class Posterior:
     """Prior transform and log-likelihood over the free parameters (picklable for a Pool).
 
     ``fixed`` maps parameter indices to values held fixed (the vacuum model: A = 0, n = 0).
-    Periodic parameters with a box narrower than 2 pi are wrapped by dynesty only if their
-    box is the full circle; others are plain boxes.
+    An angle is periodic to dynesty only when its box is the full circle.
     """
 
     def __init__(self, like, lo, hi, fixed=None):
@@ -93,9 +92,6 @@ class Posterior:
 
     def loglike(self, x):
         return self.like(self.full(x))
-
-    def log_prior_volume(self):
-        return float(np.sum(np.log(self.hi[self.free] - self.lo[self.free])))
 
 
 def run(post, settings, checkpoint, threads=1, seed=0, log=None):
