@@ -13,10 +13,11 @@ from numba import njit
 
 from .constants import GPC_S, MTSUN_SI, YRSID_SI
 from .fluxes import flux_at_spin
-from .noise import psd_value
-from .torques import POWER_LAW
-from .trajectory import rhs
-from .waveform import envelope_node, inclination
+from .noise import noise_from_config, psd_value
+from .orbits import r_isco
+from .torques import POWER_LAW, TorqueModel
+from .trajectory import drdt, integrate_inspiral, rhs, tolerances
+from .waveform import aak_waveform, envelope_node, envelope_power, inclination
 
 
 def tukey(n, alpha):
@@ -68,8 +69,6 @@ def calibrated_injection(case, inspiral_fn, dt_s, noise, taper=0.0, n_envelope=2
     ``h_II`` (at D_L), ``D_L_Gpc``, and the SNRs at D_L: ``snr_exact`` (= the target) and
     ``snr`` (the envelope SNR on ``n_envelope`` nodes), and ``snr_exact_no_taper``.
     """
-    from .waveform import aak_waveform, envelope_power
-
     t_obs = case["T_obs"] * YRSID_SI
     angles = (case["theta_S"], case["phi_S"], case["theta_K"], case["phi_K"])
     m2 = case["M1"] * case["q"]
@@ -119,8 +118,6 @@ def in_domain(theta, flux, stop_offset):
     """False where the template is undefined: a outside [0, 1) or the flux table, r0 at or
     inside r_isco(a) + stop_offset, masses outside ``M1_RANGE_MSUN`` / ``Q_RANGE``, D_L <= 0,
     |cos theta| > 1, or non-finite values."""
-    from .orbits import r_isco
-
     theta = np.asarray(theta, float)
     if theta.shape != (12,) or not np.all(np.isfinite(theta)):
         return False
@@ -363,8 +360,6 @@ class InjectionData:
 
     def __init__(self, case, flux, torque, traj_cfg, d_l_gpc, noise, dt_s=10.0, taper=0.0,
                  n_grid=2**17, panel_yr=1.0, refine_m=100.0, refine_ratio=4.0):
-        from .trajectory import drdt, integrate_inspiral, tolerances
-
         self.case, self.d_l_gpc, self.noise = case, float(d_l_gpc), noise
         self.torque_label = torque.label
         tol = tolerances(traj_cfg)
@@ -436,8 +431,6 @@ class FastLikelihood:
 
     def terms(self, theta):
         """(<d|d>, <d|h>, <h|h>) at theta (nan where undefined)."""
-        from .orbits import r_isco
-
         m1, q, a, r0, phi0, d, th_s, ph_s, th_k, ph_k, amp, n = physical(theta)
         ang = np.array([th_s, ph_s, th_k, ph_k])
         dat = self.data
@@ -459,11 +452,10 @@ class FastLikelihood:
 
 class ExactLikelihood:
     """The reference ln L = -<d - h|d - h> / 2 with the FFT inner product of full-rate series
-    (``inner_product_fft``) on the injection's time grid of cadence dt_s."""
+    (``inner_product_fft``) on the injection's time grid of cadence dt_s. The data are
+    recomputed in float64 rather than read from waveform.nc, which stores float32 strain."""
 
     def __init__(self, case, flux, torque, traj_cfg, d_l_gpc, noise, dt_s, taper):
-        from .trajectory import integrate_inspiral, tolerances
-
         self.case, self.flux, self.noise = case, flux, noise
         self.dt_s, self.taper, self.tol = dt_s, taper, tolerances(traj_cfg)
         self.stop_offset = traj_cfg.get("stop_offset", 1e-3)
@@ -475,8 +467,6 @@ class ExactLikelihood:
         self.data = self._waveform(theta, ins)
 
     def _waveform(self, theta, ins):
-        from .waveform import aak_waveform
-
         m1, q, a, *_, d, th_s, ph_s, th_k, ph_k, _, _ = physical(theta)
         ok = np.isfinite(ins.r)
         out = np.zeros((2, self.grid.size))
@@ -486,9 +476,6 @@ class ExactLikelihood:
 
     def template(self, theta):
         """(h_I, h_II) of the power-law template at theta on the data grid."""
-        from .torques import TorqueModel
-        from .trajectory import integrate_inspiral
-
         m1, q, a, r0, phi0, *_, amp, n = physical(theta)
         ins = integrate_inspiral(m1, q, a, r0, phi0, self.t_obs_s, self.flux,
                                  TorqueModel.power_law(amp, n), t_out_s=self.grid, **self.tol)
@@ -580,8 +567,6 @@ class CaseLikelihood:
     """
 
     def __init__(self, case, flux, torque, expected, traj_cfg, wf_cfg, d_l_gpc):
-        from .noise import noise_from_config
-
         self.case, self.flux, self.torque = case, flux, torque
         self.traj_cfg, self.wf_cfg, self.d_l_gpc = traj_cfg, wf_cfg, float(d_l_gpc)
         self.noise = noise_from_config(wf_cfg, case["T_obs"] * YRSID_SI)
@@ -601,8 +586,6 @@ class CaseLikelihood:
 
     @property
     def reference(self):
-        from .torques import TorqueModel
-
         if "reference" not in self._cache:
             pl = TorqueModel.power_law(self.theta_expected[10], self.theta_expected[11])
             self._cache["reference"] = FastLikelihood(self._data(pl), self.flux, self.traj_cfg)
