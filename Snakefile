@@ -16,8 +16,11 @@ include: "workflow/rules/common.smk"
 include: "workflow/rules/fluxes.smk"
 include: "workflow/rules/torques.smk"
 include: "workflow/rules/trajectories.smk"
-include: "workflow/rules/likelihood.smk"
+include: "workflow/rules/waveforms.smk"
+include: "workflow/rules/inference.smk"
+include: "workflow/rules/checks.smk"
 include: "workflow/rules/disk.smk"
+include: "workflow/rules/figures.smk"
 include: "workflow/rules/paper.smk"
 
 

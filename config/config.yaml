@@ -60,12 +60,16 @@ waveform:
   taper: 1.0e-4
 
 
-# Fast-versus-exact check of ln L at points in the Fisher ellipse of each injection.
+# Fast-versus-exact check of ln L at points in the 3-sigma ellipse of each case's torque-model
+# best fit (fit_torque.nc, box covariance).
 likelihood:
   check_points: 20
   check_radius: 3.0
   seed: 1
-# Nested sampling (dynesty) and the priors of every case.
+
+# Nested sampling (dynesty) of each (case, model): the torque model (power-law template, 12
+# parameters) and the vacuum model (A = n = 0). checkpoint_every is operational: changing it
+# reruns nothing.
 sampler:
   name: dynesty
   nlive: 300
@@ -74,9 +78,31 @@ sampler:
   dlogz: 0.5
   checkpoint_every: 60
   seed: 1
+  # Prior boxes: uniform in z in [-w, w], w = default_width_sigma, where theta = best fit +
+  # B z and B holds the whitened directions of the model's own Fisher matrix at its own best
+  # fit (fit_{model}.nc), truncated at the physical limits. Explicit [lower, upper] bounds
+  # here or under cases.<case>.priors sample a parameter directly instead (and leave it out
+  # of the fit and the Fisher matrix).
   priors:
-    default_width_sigma: 10.0
-    A: [-2.0e-4, 2.0e-4]
+    default_width_sigma: 8.0
+  # Each whitened direction is scaled to its line width, but not below box_floor of its
+  # Fisher width: along the curved (A, n, masses) degeneracy the posterior reaches far beyond
+  # the straight-line width (case2_analytic: 2 to 5 times), below that it wastes calls.
+  box_floor: 0.2
+  # The edge test: a soft bound holding more than `share` of the posterior mass within
+  # `band` x (box width) moves `widen` times further from the best fit and the run is
+  # repeated, up to `max_rounds` runs; a posterior still touching is flagged. widen = 3:
+  # the degenerate directions have heavy tails that a doubling reaches only in 3-4 runs.
+  edge: {share: 0.01, band: 0.02, widen: 3.0, max_rounds: 4}
+  # The uniform A, n prior that ln B(torque : vacuum) is quoted for (the boxes sampled are
+  # narrower; inference.csv gives ln B for both, and ln B scales as -ln(Delta A Delta n)).
+  # A: the paper's disks have Type I amplitudes A_I = 6.7e-5 (case 1) to 2.0e-3 (case 3);
+  #    |A| <= 1e-2 admits disks five times denser than case 3's while the torque stays below
+  #    1% of the GW torque at r = 10 M1 (Eq. 6), the subdominant regime of the paper.
+  # n: an environmental effect at -n PN order; n in [0, 10] spans migration torques in alpha
+  #    disks (n = 4 constant Mach, 19/5 constant opacity) with room on both sides.
+  reference_prior:
+    A: [-1.0e-2, 1.0e-2]
     n: [0.0, 10.0]
 
 # Disk-model inversion of the (A, n) posterior (paper Sec. V, Fig. 7): log-uniform priors.

@@ -1,4 +1,4 @@
-# Small configuration whose whole DAG runs in well under a minute (used by tests/test_workflow.py).
+# Small configuration whose whole DAG runs in a few minutes (used by tests/test_workflow.py).
 flux:
   model: teukolsky
   table: resources/fluxes/teukolsky_circular_equatorial.nc
@@ -23,7 +23,7 @@ likelihood:
   check_radius: 3.0
   seed: 1
 
-# Nested sampling (dynesty) and the priors of every case.
+# Nested sampling (dynesty) of each (case, model): small and capped for the tests.
 sampler:
   name: dynesty
   nlive: 60
@@ -34,12 +34,14 @@ sampler:
   checkpoint_every: 2
   seed: 1
   priors:
-    default_width_sigma: 6.0
-    Phi0: [0.0, 6.283185307179586]
-    cos_theta_K: [-1.0, 1.0]
-    phi_K: [0.0, 6.283185307179586]
-    A: [-1.0e-3, 1.0e-3]
+    default_width_sigma: 8.0
+    A: [-1.0e-3, 1.0e-3]   # the short cases do not constrain the weak torques: sampled directly
     n: [0.0, 8.0]
+  box_floor: 0.2
+  edge: {share: 0.01, band: 0.02, widen: 3.0, max_rounds: 2}
+  reference_prior:
+    A: [-1.0e-2, 1.0e-2]
+    n: [0.0, 10.0]
 
 # Disk-model inversion of the (A, n) posterior (paper Sec. V, Fig. 7): log-uniform priors.
 disk:

@@ -1,116 +1,219 @@
-"""Nested sampling with dynesty: recovery of a short injection, reproducibility with a seed,
-and resuming an interrupted posterior job from its checkpoint."""
-
-import os
-import signal
-import subprocess
-import sys
-import time
+"""The sampler against known answers: a correlated 12-dimensional Gaussian (evidence and
+widths analytic), a Gaussian cut by its box (the edge test must widen it), a periodic
+parameter whose peak sits on the wrap, and the equal-weight resampling."""
 
 import numpy as np
 import pytest
-import xarray as xr
-import yaml
+from scipy.special import i0e
 
-from conftest import ROOT
-from emrigas.likelihood import CaseLikelihood
-from emrigas.sampling import Posterior, equal_weight, prior_bounds, run, summary
-from emrigas.torques import TorqueModel
+from emrigas.parameters import INDEX, PARAMETERS, TWO_PI
+from dataclasses import replace
 
-WAVEFORM = {"dt_s": 10.0, "noise_curve": "scird", "taper": 1.0e-4}
+from emrigas.sampling import (Posterior, edge_fractions, equal_weight, initial_box, run,
+                              sample_with_edge_test, touching, weights_of, weighted_summary)
 
-
-@pytest.fixture(scope="module")
-def short(teukolsky):
-    """short_powerlaw of the test config with a stronger torque (A = 2e-3, n = 2), which these
-    1.8 days from r0 = 6 constrain, at SNR 100 (at SNR 50 the sky angles of so short a signal
-    are far from Gaussian)."""
-    cfg = yaml.safe_load((ROOT / "config/test.yaml").read_text())
-    case, traj = cfg["cases"]["short_powerlaw"], cfg["trajectory"]
-    torque = TorqueModel.power_law(2e-3, 2.0)
-    unit = CaseLikelihood(case, teukolsky, torque, (2e-3, 2.0), traj, WAVEFORM, 1.0)
-    like = CaseLikelihood(case, teukolsky, torque, (2e-3, 2.0), traj, WAVEFORM,
-                          np.sqrt(unit.fast.data.dd) / 100.0)
-    sigma = np.sqrt(np.diag(np.linalg.inv(like.fisher())))
-    lo, hi = prior_bounds(like.theta_expected, sigma, {"default_width_sigma": 6.0})
-    return like, Posterior(like.fast, lo, hi)
+SETTINGS = {"nlive": 200, "bound": "multi", "sample": "rslice", "dlogz": 0.1}
+EDGE = {"share": 0.01, "band": 0.02, "widen": 2.0, "max_rounds": 4}
+LIMITS = {"cos_theta_S": (-1.0, 1.0), "cos_theta_K": (-1.0, 1.0), "D_L": (0.0, np.inf),
+          "Phi0": (0.0, TWO_PI), "phi_S": (0.0, TWO_PI), "phi_K": (0.0, TWO_PI)}
 
 
-# 100 live points leave the weakly constrained sky angles of 1.8 days of data under-sampled
-SETTINGS = {"nlive": 300, "bound": "multi", "sample": "rslice", "dlogz": 0.5}
+class Gaussian:
+    """ln L = -(x - mu)^T C^-1 (x - mu) / 2 over the 12 parameters (maximum 0)."""
+
+    def __init__(self, mu, cov):
+        self.mu, self.icov = np.asarray(mu), np.linalg.inv(cov)
+        self.log_integral = 0.5 * (len(mu) * np.log(2 * np.pi) + np.linalg.slogdet(cov)[1])
+
+    def __call__(self, theta):
+        d = theta - self.mu
+        return -0.5 * d @ self.icov @ d
+
+
+class WrappedPeak:
+    """A Gaussian in all parameters but phi_K, a von Mises peak at phi_K = 0 in that one."""
+
+    def __init__(self, gauss, kappa):
+        self.gauss, self.kappa = gauss, kappa
+
+    def __call__(self, theta):
+        k = INDEX["phi_K"]
+        return self.gauss(np.delete(theta, k)) + self.kappa * (np.cos(theta[k]) - 1.0)
+
+
+def _correlated(seed=4):
+    """A 12-d covariance with correlations up to ~0.9 and widths spanning 1e-3 to 1."""
+    rng = np.random.default_rng(seed)
+    sd = 10.0 ** rng.uniform(-3, 0, 12)
+    a = rng.standard_normal((12, 12))
+    corr = a @ a.T + 3 * np.eye(12)
+    d = 1 / np.sqrt(np.diag(corr))
+    return np.outer(sd, sd) * corr * np.outer(d, d)
+
+
+def _box(mu, cov, k=8.0, spec=None, limits=None):
+    """A box over z in [-k, k] with theta = mu + B z, B B^T = cov over the parameters not
+    given explicit bounds in ``spec``."""
+    spec = dict({"default_width_sigma": k}, **(spec or {}))
+    white = [i for i, p in enumerate(PARAMETERS) if p not in spec]
+    sub = cov[np.ix_(white, white)]
+    vals, vecs = np.linalg.eigh(sub)
+    basis = np.zeros((len(PARAMETERS), len(white)))
+    basis[white] = vecs * np.sqrt(vals)
+    return initial_box(mu, basis, white, spec, limits or {})
 
 
 @pytest.mark.slow
-def test_sampler_recovers_a_short_injection(short, tmp_path):
-    """Every parameter's injection lies inside its 90% interval."""
-    like, post = short
-    res, info = run(post, SETTINGS, str(tmp_path / "ck.pkl"), seed=3)
-    summ = summary(equal_weight(res, seed=3), post.names, like.theta_expected)
-    outside = [k for k, v in summ.items() if not v["truth_in_90"]]
-    assert not outside, summ
-    assert info["n_likelihood_calls"] > 1000 and np.isfinite(res["logz"][-1])
+def test_correlated_gaussian_evidence_and_widths(tmp_path):
+    """ln Z within 3 of its errors of ln int L - ln V, each posterior sd within 10% of the
+    Gaussian's, every mean within 0.2 sd: a wrong prior volume, a wrong ln Z or a sampler
+    that mis-shapes the posterior (wrong weights, bad slices) fails."""
+    mu = np.linspace(0.5, 1.5, 12)
+    cov = _correlated()
+    like = Gaussian(mu, cov)
+    box = _box(mu, cov)
+    res, box, rounds = sample_with_edge_test(like, box, mu, SETTINGS, EDGE, {}, tmp_path,
+                                             {"test": "gauss"}, seed=2)
+    assert len(rounds) == 1  # +-8 sigma contains it
+    expect = like.log_integral - box.log_volume
+    assert abs(res["logz"][-1] - expect) < 3 * res["logzerr"][-1], (res["logz"][-1], expect)
+    w = weights_of(res)
+    mean = w @ res["samples"]
+    sd = np.sqrt(w @ (res["samples"] - mean) ** 2)
+    truth_sd = np.sqrt(np.diag(cov))
+    assert np.all(np.abs(sd / truth_sd - 1) < 0.1), sd / truth_sd
+    assert np.all(np.abs(mean - mu) < 0.2 * truth_sd)
 
 
-def test_same_seed_same_samples(short, tmp_path):
-    """Two runs with the same seed (capped at 3000 calls) give identical samples."""
-    _, post = short
-    settings = dict(SETTINGS, maxcall=3000)
-    a, _ = run(post, settings, str(tmp_path / "a.pkl"), seed=5)
-    b, _ = run(post, settings, str(tmp_path / "b.pkl"), seed=5)
-    c, _ = run(post, settings, str(tmp_path / "c.pkl"), seed=6)
-    assert np.array_equal(a["samples"], b["samples"])
-    assert not np.array_equal(a["samples"][-50:], c["samples"][-50:])
+@pytest.mark.slow
+def test_gaussian_cut_by_its_box_is_widened_until_contained(tmp_path):
+    """The box starts 1 sigma below the peak of one coordinate: the edge test fires on that
+    bound (only it), widens it, and the final round does not touch; that coordinate's sd is
+    then the Gaussian's (a test that never fires, or widens the wrong side, fails)."""
+    mu = np.full(12, 1.0)
+    cov = np.diag(np.full(12, 0.01))
+    like = Gaussian(mu, cov)
+    box = _box(mu, cov, 6.0)
+    lower = box.lower.copy()
+    lower[3] = -1.0
+    box = replace(box, lower=lower)
+    res, box, rounds = sample_with_edge_test(like, box, mu, SETTINGS, EDGE, {}, tmp_path,
+                                             {"test": "cut"}, seed=3)
+    assert [t[:2] for t in rounds[0]["touched"]] == [("z3", "lower")]
+    assert not rounds[-1]["touched"] and len(rounds) >= 2
+    assert box.lower[3] < -3.0 and box.upper[3] == 6.0
+    w = weights_of(res)
+    x = res["samples"][:, 3]
+    assert np.sqrt(w @ (x - w @ x) ** 2) == pytest.approx(1.0, rel=0.1)
 
 
-def test_prior_without_fisher_sigma_names_the_key():
-    theta = np.zeros(12)
-    sigma = np.ones(12)
-    sigma[10] = np.nan
+@pytest.mark.slow
+def test_periodic_peak_on_the_wrap(tmp_path):
+    """phi_K has a von Mises likelihood peaked at 0 = 2 pi: with its full-circle box
+    periodic, the samples on both sides of the wrap form one peak: circular mean 0, the
+    right circular spread, and ln Z = ln(2 pi I0(k) e^-k) - ln(2 pi) (a non-periodic
+    sampler loses half the mass at the seam, biasing both)."""
+    kappa = 50.0
+    mu = np.full(12, 0.5)
+    mu[INDEX["phi_K"]] = 0.0
+    cov = np.diag(np.full(12, 0.01))
+    gauss = Gaussian(np.delete(mu, INDEX["phi_K"]), np.delete(np.delete(cov, 9, 0), 9, 1))
+    like = WrappedPeak(gauss, kappa)
+    box = _box(mu, cov, 8.0, {"phi_K": [0.0, TWO_PI]}, LIMITS)
+    assert box.periodic == [11]  # the direct coordinates follow the 11 whitened ones
+    res, box, rounds = sample_with_edge_test(like, box, mu, SETTINGS, EDGE, LIMITS, tmp_path,
+                                             {"test": "wrap"}, seed=5)
+    phi = res["samples"][:, 11]
+    w = weights_of(res)
+    c, s = w @ np.cos(phi), w @ np.sin(phi)
+    assert abs(np.arctan2(s, c)) < 0.03
+    # mean resultant length of a von Mises: I1(k) / I0(k) ~ 1 - 1/(2k)
+    assert np.hypot(c, s) == pytest.approx(1 - 1 / (2 * kappa), abs=0.004)
+    expect = gauss.log_integral + np.log(TWO_PI * i0e(kappa)) - box.log_volume
+    assert abs(res["logz"][-1] - expect) < 3 * res["logzerr"][-1]
+    assert not rounds[-1]["touched"]
+
+
+def test_equal_weight_samples_match_the_weighted_ones(tmp_path):
+    """Mean, sd and quantiles of the equal-weight resample agree with the weighted raw
+    samples (a resampling with the wrong weights, e.g. unnormalised logwt or the last
+    logz, shifts them), and the summary's quantiles are the weighted ones."""
+    mu = np.linspace(0.2, 2.0, 12)
+    cov = np.diag(np.linspace(0.01, 0.1, 12) ** 2)
+    like = Gaussian(mu, cov)
+    box = _box(mu, cov, 5.0)
+    res, _ = run(Posterior(like, box), dict(SETTINGS, nlive=100, dlogz=0.5),
+                 str(tmp_path / "ck.pkl"), seed=1)
+    w = weights_of(res)
+    theta = box.theta(res["samples"])
+    eq = equal_weight(theta, w, seed=1)
+    mean_w = w @ theta
+    sd_w = np.sqrt(w @ (theta - mean_w) ** 2)
+    n_eff = 1.0 / np.sum(w**2)
+    assert np.all(np.abs(eq.mean(axis=0) - mean_w) < 4 * sd_w / np.sqrt(n_eff))
+    assert np.allclose(eq.std(axis=0), sd_w, rtol=0.1)
+    summ = weighted_summary(theta, w, PARAMETERS, mu)
+    assert summ["r0"]["median"] == pytest.approx(mu[3], abs=0.2 * np.sqrt(cov[3, 3]))
+    q = np.quantile(eq[:, 3], [0.05, 0.95])
+    assert summ["r0"]["q05"] == pytest.approx(q[0], abs=0.15 * np.sqrt(cov[3, 3]))
+    assert summ["r0"]["q95"] == pytest.approx(q[1], abs=0.15 * np.sqrt(cov[3, 3]))
+
+
+def test_which_parameters_are_periodic():
+    """Only azimuths sampled directly over the full circle are periodic; a full-circle box of
+    a non-azimuth, or a partial box of an azimuth, is not (the sampler would otherwise wrap a
+    mass or a spin around)."""
+    n = len(PARAMETERS)
+    spec = {"phi_S": [0.0, 7.0], "phi_K": [1.0, 2.0], "a": [0.0, TWO_PI]}
+    box = _box(np.ones(n), np.eye(n) * 1e-4, 5.0, spec, LIMITS)
+    coords = box.coordinates
+    assert box.periodic == [coords.index("phi_S")]
+    assert box.hard_lower[coords.index("phi_S")] and not box.hard_lower[coords.index("phi_K")]
+
+
+def test_physical_limits_are_hard_and_never_widened():
+    """A direct box clipped at cos theta = 1 marks that bound hard: mass piled there is
+    physics, not a box to widen (the edge test must skip it, and report a soft bound)."""
+    n = len(PARAMETERS)
+    center = np.full(n, 0.5)
+    center[INDEX["cos_theta_K"]] = 0.999
+    box = _box(center, np.eye(n) * 1e-4, 5.0, {"cos_theta_K": [0.98, 1.5]}, LIMITS)
+    k = box.coordinates.index("cos_theta_K")
+    assert box.upper[k] == 1.0 and box.hard_upper[k] and not box.hard_lower[k]
+    x = np.zeros((1000, len(box.coordinates)))
+    x[:, k] = 1.0 - 1e-4 * np.arange(1000) / 1000  # all the mass at the physical bound
+    x[:, 0] = box.lower[0] + 1e-6  # and at a soft one
+    fr = edge_fractions(x, np.full(1000, 1e-3), box, 0.02)
+    assert touching(box, fr, 0.01) == [("z0", "lower", pytest.approx(1.0))]
+
+
+def test_box_maps_z_to_theta_and_truncates_at_limits():
+    """theta = center + B z for the whitened coordinates and the direct ones as they are; a
+    point beyond a physical limit (cos theta_S > 1) has ln L = -inf, and the volume is
+    |det B| times the widths (a wrong Jacobian shifts every ln Z and Bayes factor)."""
+    n = len(PARAMETERS)
+    cov = np.diag(np.linspace(1, 2, n) ** 2) * 1e-6
+    center = np.full(n, 0.5)
+    center[INDEX["cos_theta_S"]] = 0.99999
+    box = _box(center, cov, 4.0, {"phi_K": [1.0, 2.0]}, LIMITS)
+    x = np.zeros(len(box.coordinates))
+    x[-1] = 1.5
+    assert np.allclose(box.theta(x)[0], np.where(np.arange(n) == INDEX["phi_K"], 1.5, center))
+    post = Posterior(Gaussian(center, cov), box)
+    col = int(np.argmax(np.abs(box.basis[INDEX["cos_theta_S"]])))
+    x[col] = 3.0 * np.sign(box.basis[INDEX["cos_theta_S"], col])  # 3 sigma: beyond cos = 1
+    assert box.theta(x)[0][INDEX["cos_theta_S"]] > 1.0
+    assert post.loglike(x) == -np.inf
+    x[col] *= -1.0
+    assert np.isfinite(post.loglike(x))
+    expect = np.sum(np.log(np.sqrt(np.diag(cov))[[i for i in range(n) if i != INDEX["phi_K"]]]))
+    assert box.log_volume == pytest.approx(expect + (n - 1) * np.log(8.0) + np.log(1.0))
+
+
+def test_prior_without_fit_or_bounds_names_the_key():
+    n = len(PARAMETERS)
+    white = [i for i in range(n) if i != INDEX["A"]]
     with pytest.raises(ValueError, match="sampler.priors.A"):
-        prior_bounds(theta, sigma, {})
-    lo, hi = prior_bounds(theta, sigma, {"A": [-1.0, 1.0], "cos_theta_S": {"width_sigma": 5}})
-    assert (lo[10], hi[10]) == (-1.0, 1.0) and (lo[6], hi[6]) == (-1.0, 1.0)
-
-
-@pytest.mark.slow
-def test_killed_posterior_job_resumes_from_checkpoint(tmp_path):
-    """Interrupt the posterior rule once its checkpoint exists, rerun the workflow: the log
-    says it resumed, and the samples equal those of an uninterrupted run with the same seed."""
-    from test_workflow import SNAKEMAKE, _copy_workflow
-
-    target = "results/short_powerlaw/posterior.nc"
-    args = SNAKEMAKE + [target, "--cores", "1", "--configfile", "config/resume.yaml"]
-    env = dict(os.environ, PYTHONUNBUFFERED="1")
-    # stop on dlogz, not on the test config's call cap (which counts calls since the resume)
-    cfg = yaml.safe_load((ROOT / "config/test.yaml").read_text())
-    del cfg["sampler"]["maxcall"]
-    cfg["sampler"].update(nlive=40, dlogz=2.0, checkpoint_every=1)
-    for name in ("ref", "work"):
-        (tmp_path / name).mkdir()
-        _copy_workflow(tmp_path / name)
-        (tmp_path / name / "config/resume.yaml").write_text(yaml.safe_dump(cfg))
-    ref = tmp_path / "ref"
-    subprocess.run(args, cwd=ref, check=True, capture_output=True, env=env)
-    work = tmp_path / "work"
-    checkpoint = work / "checkpoints/short_powerlaw/posterior.pkl"
-    proc = subprocess.Popen(args, cwd=work, stdout=subprocess.DEVNULL,
-                            stderr=subprocess.DEVNULL, env=env, start_new_session=True)
-    deadline = time.time() + 600
-    while not checkpoint.exists() and proc.poll() is None and time.time() < deadline:
-        time.sleep(0.2)
-    assert checkpoint.exists(), "the job ended before writing a checkpoint"
-    time.sleep(0.5)
-    os.killpg(proc.pid, signal.SIGKILL)
-    proc.wait()
-    assert not (work / target).exists()
-    # a killed snakemake leaves its lock behind, as after a crash or a cluster time-out
-    subprocess.run(args + ["--unlock"], cwd=work, check=True, capture_output=True, env=env)
-    subprocess.run(SNAKEMAKE + ["--rerun-incomplete"] + args[len(SNAKEMAKE):], cwd=work, check=True, capture_output=True,
-                   env=env)
-    assert "resuming from checkpoint" in (work / "logs/posterior/"
-                                          "short_powerlaw_posterior.log").read_text()
-    assert not checkpoint.exists()
-    with xr.open_dataset(ref / target) as a, xr.open_dataset(work / target) as b:
-        assert b.attrs["resumed"] == 1 and a.attrs["resumed"] == 0
-        assert np.array_equal(a["raw_samples"].values, b["raw_samples"].values)
-        assert np.array_equal(a["samples"].values, b["samples"].values)
+        initial_box(np.zeros(n), np.zeros((n, n - 1)), white, {}, LIMITS)
+    box = initial_box(np.zeros(n), np.zeros((n, n - 1)), white, {"A": [-1.0, 1.0]}, LIMITS)
+    assert box.coordinates[-1] == "A" and (box.lower[-1], box.upper[-1]) == (-1.0, 1.0)

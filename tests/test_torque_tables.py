@@ -128,8 +128,8 @@ def test_inner_edge_mapping_and_interpolation(paper_config, teukolsky):
 def test_csv_import_matches_netcdf(tmp_path, paper_config):
     case = paper_config["cases"]["case2"]
     tab = _power_law_table(3e-5, 4.0, case, r=np.linspace(2.0, 20.0, 50))
-    lines = [f"# {k}: {v}" for k, v in tab.attrs.items()] + ["# units.radius: M1",
-                                                            "radius,torque_ratio"]
+    lines = [f"# {k}: {v}" for k, v in tab.attrs.items()] + [
+        "# units.radius: M1", "# units.torque_ratio: 1", "radius,torque_ratio"]
     lines += [f"{float(r)!r},{float(y)!r}" for r, y in zip(tab["radius"].values, tab["torque_ratio"].values)]
     (tmp_path / "t.csv").write_text("\n".join(lines) + "\n")
     back = read_table(tmp_path / "t.csv")
@@ -137,8 +137,10 @@ def test_csv_import_matches_netcdf(tmp_path, paper_config):
     assert back.attrs["q"] == 1e-3 and back.attrs["source"] == "simulation"
 
 
-def _broken(kind, case):
+def _write_broken(kind, case, tmp_path):
+    """A torque table file broken in one way; returns its path."""
     tab = _power_law_table(3e-5, 4.0, case, r=np.linspace(2.0, 20.0, 50))
+    path = tmp_path / f"{kind.replace(' ', '_')}.nc"
     if kind == "non-monotonic":
         r = tab["radius"].values.copy()
         r[10], r[11] = r[11], r[10]
@@ -149,15 +151,66 @@ def _broken(kind, case):
         del tab.attrs["alpha"]
     elif kind == "bad source":
         tab.attrs["source"] = "guess"
-    return tab
+    elif kind == "no units":
+        del tab["torque_ratio"].attrs["units"]
+    elif kind == "wrong ratio units":
+        tab["torque_ratio"].attrs["units"] = "N m"
+    elif kind == "radius units":
+        tab["radius"].attrs["units"] = "km"
+    elif kind == "text attribute":
+        tab.attrs["q"] = "one in a thousand"
+    elif kind == "Mach below 1":
+        tab.attrs["Mach"] = 0.5
+    elif kind == "negative r_inner_code":
+        tab = tab.assign_coords(radius=("radius", tab["radius"].values, {"units": "code"}))
+        tab.attrs["r_inner_code"] = -2.0
+    elif kind == "three rows":
+        tab = tab.isel(radius=slice(0, 3))
+    elif kind in ("empty", "truncated", "extension", "csv n/a", "csv ragged", "csv no columns"):
+        if kind == "empty":
+            path.write_bytes(b"")
+        elif kind == "truncated":
+            tab.to_netcdf(path)
+            path.write_bytes(path.read_bytes()[:300])
+        elif kind == "extension":
+            path = tmp_path / "table.txt"
+            path.write_text("radius,torque_ratio\n1,0.3\n")
+        else:
+            path = tmp_path / f"{kind.replace(' ', '_').replace('/', '')}.csv"
+            header = [f"# {k}: {v}" for k, v in tab.attrs.items()] + [
+                "# units.radius: M1", "# units.torque_ratio: 1"]
+            rows = ["radius,torque_ratio"] + [f"{r},{y}" for r, y in
+                                              zip(tab["radius"].values, tab["torque_ratio"].values)]
+            if kind == "csv n/a":
+                rows[7] = rows[7].split(",")[0] + ",n/a"
+            elif kind == "csv ragged":
+                rows[7] += ",0.5"
+            else:
+                rows[0] = "r,value"
+            path.write_text("\n".join(header + rows) + "\n")
+        return path
+    tab.to_netcdf(path)
+    return path
 
 
-@pytest.mark.parametrize("kind, message", [
+BROKEN = [
     ("non-monotonic", "not strictly increasing"), ("NaN", "NaN"),
-    ("missing attribute", "missing attributes ['alpha']"), ("bad source", "source")])
+    ("missing attribute", "missing attributes ['alpha']"), ("bad source", "source"),
+    ("no units", "no 'units' attribute"), ("wrong ratio units", "torque_ratio units"),
+    ("radius units", "radius units 'km'"), ("text attribute", "q = 'one in a thousand'"),
+    ("Mach below 1", "Mach = 0.5"), ("negative r_inner_code", "r_inner_code = -2.0"),
+    ("three rows", "only 3 radii"), ("empty", "the file is empty"),
+    ("truncated", "cannot be read as netCDF"), ("extension", "unknown extension '.txt'"),
+    ("csv n/a", "value 'n/a' in column 'torque_ratio' is not a number"),
+    ("csv ragged", "3 values for 2 columns"), ("csv no columns", "needs columns 'radius'"),
+]
+
+
+@pytest.mark.parametrize("kind, message", BROKEN, ids=[k for k, _ in BROKEN])
 def test_bad_tables_are_rejected_naming_file(tmp_path, paper_config, kind, message):
-    path = tmp_path / f"{kind.replace(' ', '_')}.nc"
-    _broken(kind, paper_config["cases"]["case2"]).to_netcdf(path)
+    """Every malformed table gives one TorqueTableError naming the file and the problem (a
+    reader that lets xarray's or float()'s own error escape names neither)."""
+    path = _write_broken(kind, paper_config["cases"]["case2"], tmp_path)
     with pytest.raises(TorqueTableError) as err:
         read_table(path)
     assert str(path) in str(err.value) and message in str(err.value)
@@ -179,11 +232,10 @@ def test_real_table_errors_stop_the_config(paper_config, root, tmp_path):
     from emrigas.config import ConfigError, validate_config
 
     cfg = copy.deepcopy(paper_config)
-    bad = tmp_path / "bad.nc"
-    _broken("NaN", cfg["cases"]["case2"]).to_netcdf(bad)
+    bad = _write_broken("NaN", cfg["cases"]["case2"], tmp_path)
     cfg["torque_tables"]["q1e-3_alpha0.03"] = {"file": str(bad),
                                                "simulation": cfg["torque_tables"]["q1e-3_alpha0.03"]["simulation"]}
-    with pytest.raises(ConfigError, match=r"torque_tables.q1e-3_alpha0.03.file: .*bad.nc: NaN"):
+    with pytest.raises(ConfigError, match=r"torque_tables.q1e-3_alpha0.03.file: .*NaN.nc: NaN"):
         validate_config(cfg, root / "config/schemas/config.schema.yaml", root=root)
     short = tmp_path / "short.nc"
     _power_law_table(3e-5, 4.0, cfg["cases"]["case2"], r=np.linspace(2.0, 12.0, 50)).to_netcdf(short)
@@ -213,3 +265,27 @@ def test_raw_code_units_are_normalised_like_ratios(tmp_path, paper_config):
     raw.to_netcdf(tmp_path / "raw_missing.nc")
     with pytest.raises(TorqueTableError, match="raw_missing.nc: missing attributes"):
         read_table(tmp_path / "raw_missing.nc")
+
+
+def test_table_of_another_simulation_is_rejected(paper_config, root, tmp_path):
+    """A file whose simulation attributes differ from its config entry (here alpha 0.03
+    against the entry's 0.01) is a mix-up of tables: rejected naming both values."""
+    from emrigas.config import ConfigError, validate_config
+
+    cfg = copy.deepcopy(paper_config)
+    path = tmp_path / "other.nc"
+    _power_law_table(3e-5, 4.0, cfg["cases"]["case3"], r=np.linspace(2.0, 20.0, 50)).to_netcdf(path)
+    cfg["torque_tables"]["q1e-3_alpha0.01"] = {
+        "file": str(path), "simulation": cfg["torque_tables"]["q1e-3_alpha0.01"]["simulation"]}
+    with pytest.raises(ConfigError, match=r"q1e-3_alpha0.01.file: .*alpha = 0.03 but .*"
+                                          r"simulation.alpha = 0.01"):
+        validate_config(cfg, root / "config/schemas/config.schema.yaml", root=root)
+
+
+def test_torque_stronger_than_gw_is_rejected(paper_config, teukolsky):
+    """A table whose disk torque exceeds the GW torque leaves the regime the paper and the
+    template assume: preprocessing fails naming the radius, instead of integrating it."""
+    case = paper_config["cases"]["case2"]
+    strong = _power_law_table(0.5, 4.0, case, r=np.linspace(2.0, 20.0, 50))
+    with pytest.raises(TorqueTableError, match=r"strong.nc: the disk torque reaches .* times the GW"):
+        preprocess(strong, "strong.nc", case, teukolsky)

@@ -96,3 +96,55 @@ def test_paper_vacuum_inspirals_plunge_near_T_obs(teukolsky, paper_config, name)
                    output_dt_s=86400.0, until_plunge=True)
     assert ins.plunged
     assert 0.98 <= ins.t_end_s / (case["T_obs"] * YRSID_SI) <= 1.002
+
+
+def test_stored_inspiral_gives_the_same_waveform_as_integrating_again(teukolsky, paper_config,
+                                                                      tmp_path):
+    """trajectory.nc stores the integrator's steps with their dense-output coefficients. Read
+    back, they give r and Phi_phi at the waveform's full-rate times exactly (to round-off) as
+    an integration with those output times, so the waveform made from the stored inspiral is
+    the one made by integrating again; a stored hourly grid interpolated instead would be off
+    by ~1e-3 rad in phase."""
+    from emrigas.injection import channels
+    from emrigas.io import write_netcdf
+    from emrigas.trajectory import dense_from_dataset, inspiral_dataset
+    import xarray as xr
+
+    case = dict(paper_config["cases"]["case2"], torque={"source": "power_law", "A": -8.6e-5,
+                                                        "n": 4.0})
+    torque = TorqueModel.power_law(-8.6e-5, 4.0)
+    traj = paper_config["trajectory"]
+    stored = run_case(case, teukolsky, torque, traj)
+    write_netcdf(inspiral_dataset(stored, case, teukolsky, torque), tmp_path / "t.nc")
+    with xr.open_dataset(tmp_path / "t.nc") as ds:
+        dense = dense_from_dataset(ds)
+    grid = np.arange(0.0, case["T_obs"] * YRSID_SI, 10.0)
+    again = integrate_inspiral(case["M1"], case["q"], case["a"], case["r0"], case["Phi0"],
+                               case["T_obs"] * YRSID_SI, teukolsky, torque, t_out_s=grid,
+                               rtol=traj["rtol"], atol_r=traj["atol_r"],
+                               atol_phi=traj["atol_phi"], stop_offset=traj["stop_offset"])
+    r, phi = dense(grid)
+    ok = np.isfinite(again.r)
+    assert np.array_equal(np.isfinite(r), ok)
+    assert np.max(np.abs(r[ok] - again.r[ok])) <= 1e-13
+    assert np.max(np.abs(phi[ok] - again.phi_phi[ok])) <= 1e-9
+    _, h1, _ = channels(case, dense, 1.0, 10.0)
+    _, g1, _ = channels(case, again.dense, 1.0, 10.0)
+    assert np.max(np.abs(h1 - g1)) <= 1e-12 * np.max(np.abs(g1))
+    # and its slopes are the right-hand side's dr/dt
+    from emrigas.trajectory import drdt
+    t = grid[ok][::50000]
+    rdot, _ = dense.rates(t)
+    expect = drdt(dense(t)[0], case["a"], case["q"], teukolsky, torque) / (case["M1"] * MTSUN_SI)
+    assert np.allclose(rdot, expect, rtol=1e-8)
+
+
+@pytest.mark.parametrize("bad", [{"m1_msun": np.nan}, {"r0": np.inf}, {"q": -1e-3}, {"a": 1.2}])
+def test_non_finite_or_unphysical_inputs_fail_at_once(teukolsky, bad):
+    """NaN or unphysical inputs raise ValueError before any step (the issue's M1 = NaN ran
+    1e6 steps and wrote t_end = nan)."""
+    args = dict(m1_msun=1e6, q=1e-3, a=0.9, r0=10.0, phi0=0.0, t_obs_s=1e6)
+    args.update(bad)
+    with pytest.raises(ValueError, match="inspiral input"):
+        integrate_inspiral(args["m1_msun"], args["q"], args["a"], args["r0"], args["phi0"],
+                           args["t_obs_s"], teukolsky, TorqueModel.none())

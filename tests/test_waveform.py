@@ -9,7 +9,7 @@ import numpy as np
 import pytest
 
 from emrigas.constants import YRSID_SI
-from emrigas.likelihood import snr_envelope, snr_fft
+from emrigas.inner_products import snr_envelope, snr_fft
 from emrigas.noise import NoiseModel, galactic_confusion, psd, psd_scird
 from emrigas.waveform import _antenna, aak_waveform, envelope_power, pattern_functions
 
@@ -109,18 +109,20 @@ def test_envelope_snr_matches_exact_fft_for_monochromatic_signal():
 
 def test_case2_envelope_snr_within_one_percent_of_fft(paper_config, teukolsky):
     """Paper case 2 (0.2 yr, 10 s cadence, 6.3e5 samples per channel): the envelope SNR on
-    20001 nodes agrees with the exact FFT SNR within 1% (the issue's contract for the fast SNR)."""
-    from emrigas.likelihood import calibrated_injection
+    20001 nodes agrees with the exact FFT SNR within 1% (the contract of the fast SNR), and
+    the channels at the calibrated distance have exactly the target SNR."""
+    from emrigas.injection import calibrate_distance, channels
     from emrigas.torques import TorqueModel
-    from emrigas.trajectory import case_inspiral
+    from emrigas.trajectory import run_case
 
     case = paper_config["cases"]["case2"]
-    inspiral = case_inspiral(case, teukolsky, TorqueModel.power_law(-8.6e-5, 4.0),
-                             paper_config["trajectory"])
-    inj = calibrated_injection(case, inspiral, 10.0, SCIRD)
-    assert inj["snr_exact"] == pytest.approx(case["snr"], rel=1e-12)
-    assert inj["snr"] == pytest.approx(inj["snr_exact"], rel=0.01)
-    assert snr_fft((inj["h_I"], inj["h_II"]), 10.0, SCIRD) == pytest.approx(case["snr"], rel=1e-9)
+    inspiral = run_case(case, teukolsky, TorqueModel.power_law(-8.6e-5, 4.0),
+                        paper_config["trajectory"]).dense
+    cal = calibrate_distance(case, inspiral, 10.0, SCIRD)
+    assert cal["snr_exact"] == pytest.approx(case["snr"], rel=1e-12)
+    assert cal["snr_envelope"] == pytest.approx(cal["snr_exact"], rel=0.01)
+    _, h1, h2 = channels(case, inspiral, cal["D_L_Gpc"], 10.0)
+    assert snr_fft((h1, h2), 10.0, SCIRD) == pytest.approx(case["snr"], rel=1e-9)
 
 
 def test_command_line_snr_and_waveform(root, tmp_path):

@@ -1,11 +1,14 @@
-"""The Snakemake DAG: dry run of the paper config, lint, a whole-DAG smoke run on the test
-config, and a bad config stopping the workflow before any job."""
+"""The Snakemake DAG: lint, dry runs, the rule graph's edges, a whole-DAG smoke run on the
+test config, what each edit of the config or the package reruns, and bad input stopping the
+workflow before any job."""
 
 import os
+import re
 import shutil
 import subprocess
 import sys
 
+import numpy as np
 import pytest
 import xarray as xr
 import yaml
@@ -13,28 +16,51 @@ import yaml
 from conftest import ROOT
 
 SNAKEMAKE = [sys.executable, "-m", "snakemake"]
+TEST_CFG = ["--configfile", "config/test.yaml"]
 
 
 def _copy_workflow(dest):
-    for item in ("Snakefile", "workflow", "config", "resources"):
+    for item in ("Snakefile", "workflow", "config", "resources", "profiles"):
         src = ROOT / item
-        (shutil.copytree if src.is_dir() else shutil.copy)(src, dest / item)
+        (shutil.copytree if src.is_dir() else shutil.copy)(src, dest / item,
+                                                          **({"ignore": shutil.ignore_patterns(
+                                                              "__pycache__")} if src.is_dir() else {}))
     return dest
 
 
-def _run(args, cwd):
+def _run(args, cwd, check=False):
     env = dict(os.environ, PYTHONUNBUFFERED="1")
-    return subprocess.run(SNAKEMAKE + args, cwd=cwd, capture_output=True, text=True, env=env)
+    res = subprocess.run(SNAKEMAKE + args, cwd=cwd, capture_output=True, text=True, env=env)
+    if check:
+        assert res.returncode == 0, res.stdout[-3000:] + res.stderr[-3000:]
+    return res
 
 
-def test_default_dag_dry_run(tmp_path):
-    """`snakemake -n` on the paper config plans one injection and one vacuum job per case."""
-    res = _run(["-n", "--cores", "2"], _copy_workflow(tmp_path))
-    assert res.returncode == 0, res.stderr
-    out = res.stdout + res.stderr
-    for case in ("case1", "case2", "case3", "case2_analytic"):
-        assert f"results/{case}/injection/trajectory.nc" in out
-    assert "flux_table" not in out.split("Job stats")[-1].split("Reasons")[0]
+def planned_jobs(output):
+    """{(rule, wildcards)} of the jobs a dry run plans (``rule x:`` blocks)."""
+    jobs, rule = set(), None
+    for line in output.splitlines():
+        m = re.match(r"^(?:local)?rule (\w+):", line.strip())
+        if m:
+            if rule is not None:
+                jobs.add((rule, ""))
+            rule = m.group(1)
+        elif rule is not None and line.strip().startswith("wildcards:"):
+            jobs.add((rule, line.split("wildcards:")[1].strip()))
+            rule = None
+        elif rule is not None and line.strip().startswith("jobid:"):
+            continue
+        elif rule is not None and not line.startswith(" ") and line.strip() == "":
+            jobs.add((rule, ""))
+            rule = None
+    if rule is not None:
+        jobs.add((rule, ""))
+    return jobs
+
+
+def plan(work, config="config/test.yaml"):
+    res = _run(["-n", "--cores", "2", "--configfile", config], work, check=True)
+    return planned_jobs(res.stdout + res.stderr)
 
 
 def test_lint_clean():
@@ -42,94 +68,160 @@ def test_lint_clean():
     assert res.returncode == 0, res.stdout + res.stderr
 
 
+def test_default_dag_dry_run(tmp_path):
+    """`snakemake -n` on the paper config plans both models' fits and posteriors per case,
+    and never the flux table (it is committed)."""
+    jobs = plan(_copy_workflow(tmp_path), "config/config.yaml")
+    for case in ("case1", "case2", "case3", "case2_analytic"):
+        for model in ("torque", "vacuum"):
+            assert ("posterior", f"case={case}, model={model}") in jobs
+            assert ("fit", f"case={case}, model={model}") in jobs
+    assert not any(rule == "flux_table" for rule, _ in jobs)
+
+
+# The rule graph a reviewer audits (README "Auditing the DAG"): an edge that disappears, such
+# as a rule recomputing the injection instead of reading trajectory.nc, fails this test.
+EDGES = {
+    ("surrogate_torque_table", "preprocess_torques"),
+    ("preprocess_torques", "injection_trajectory"), ("preprocess_torques", "fit"),
+    ("preprocess_torques", "plot_torques"), ("preprocess_torques", "claims"),
+    ("injection_trajectory", "distance"), ("injection_trajectory", "injection_waveform"),
+    ("injection_trajectory", "fit"), ("injection_trajectory", "posterior"),
+    ("injection_trajectory", "likelihood_check"), ("injection_trajectory", "residual"),
+    ("distance", "injection_waveform"), ("distance", "fit"), ("distance", "posterior"),
+    ("distance", "likelihood_check"), ("distance", "residual"), ("distance", "distances"),
+    ("fit", "posterior"), ("fit", "likelihood_check"), ("fit", "residual"),
+    ("fit", "inference_summary"),
+    ("posterior", "inference_summary"), ("posterior", "residual"), ("posterior", "plot_corners"),
+    ("posterior", "disk_inversion"), ("posterior", "claims"),
+    ("vacuum_trajectory", "vacuum_plunge"), ("vacuum_plunge", "claims"),
+    ("likelihood_check", "likelihood_accuracy"), ("residual", "plot_residuals"),
+    ("residual", "claims"), ("disk_inversion", "plot_disk"), ("disk_inversion", "claims"),
+    ("distances", "claims"), ("distances", "table1"), ("inference_summary", "claims"),
+    ("claims", "paper_index"), ("table1", "paper_index"), ("plot_corners", "paper_index"),
+    ("plot_residuals", "paper_index"), ("plot_torques", "paper_index"),
+    ("plot_disk", "paper_index"), ("likelihood_accuracy", "paper_index"),
+}
+
+
+def rulegraph_edges(dot):
+    labels = dict(re.findall(r'^\s*(\d+)\[label = "(\w+)"', dot, flags=re.M))
+    return {(labels[a], labels[b]) for a, b in re.findall(r"^\s*(\d+) -> (\d+)", dot, flags=re.M)}
+
+
+def test_rule_graph_edges(tmp_path):
+    """The paper config's rule graph has exactly the edges listed here (besides `all`)."""
+    res = _run(["--rulegraph"], _copy_workflow(tmp_path), check=True)
+    edges = {e for e in rulegraph_edges(res.stdout) if e[1] != "all"}
+    assert edges == EDGES, {"missing": EDGES - edges, "unexpected": edges - EDGES}
+
+
+@pytest.fixture(scope="module")
+def test_dag(tmp_path_factory):
+    """The whole DAG of config/test.yaml, run once in a copy of the workflow."""
+    work = _copy_workflow(tmp_path_factory.mktemp("dag"))
+    _run(["--cores", "2"] + TEST_CFG, work, check=True)
+    return work
+
+
 @pytest.mark.slow
-def test_test_config_dag_runs_end_to_end(tmp_path):
-    """The whole DAG of config/test.yaml runs, and its outputs carry units and provenance."""
-    work = _copy_workflow(tmp_path)
-    res = _run(["--cores", "2", "--configfile", "config/test.yaml"], work)
-    assert res.returncode == 0, res.stdout + res.stderr
+def test_test_config_dag_runs_end_to_end(test_dag):
+    """The whole DAG of config/test.yaml runs; products carry units and provenance, and a
+    complete run has nothing left to do."""
+    work = test_dag
     for case in ("short_table", "short_powerlaw", "short_type_II"):
         for kind in ("injection", "vacuum"):
             with xr.open_dataset(work / f"results/{case}/{kind}/trajectory.nc") as ds:
-                assert ds["t"].attrs["units"] == "s"
-                assert ds["r"].attrs["units"] == "M1"
-                assert ds["Phi_phi"].attrs["units"] == "rad"
-                for key in ("flux_model", "torque_source", "t_end_s", "plunged", "git_commit",
-                            "config_json", "q", "Sigma0"):
-                    assert key in ds.attrs
-                assert ds.sizes["t"] > 10
-    table = (work / "results/checks/vacuum_plunge.csv").read_text().splitlines()
-    assert table[0].startswith("case,") and len(table) == 4
-    with xr.open_dataset(work / "results/torques/short_table.nc") as ds:
-        assert ds.attrs["source"] == "surrogate"
-        a_expected = ds.attrs["A_expected"]
-    with xr.open_dataset(work / "results/short_powerlaw/injection/trajectory.nc") as ds:
-        assert f"A={a_expected:g}" in ds.attrs["torque_model"]
-    assert (work / "results/paper/figures/torques.png").stat().st_size > 10_000
-    distances = (work / "results/checks/distances.csv").read_text().splitlines()
-    assert distances[0].startswith("case,noise_curve") and len(distances) == 4
-    with xr.open_dataset(work / "results/short_table/injection/waveform.nc") as ds:
-        assert ds["h_I"].attrs["units"] == "1" and ds["t"].attrs["units"] == "s"
-        assert ds.attrs["noise_curve"] == "scird" and ds.attrs["dt_s"] == 20.0
-        assert ds.attrs["snr_exact"] == pytest.approx(50.0)
-        assert ds.attrs["snr"] == pytest.approx(50.0, rel=0.02)
-        assert ds.attrs["D_L_Gpc"] > 0
-    assert (work / "logs/injection_trajectory/short_powerlaw.log").exists()
-    assert (work / "benchmarks/rules/injection_trajectory/short_powerlaw.tsv").exists()
-    # likelihood, inference and paper products
-    for name in ("likelihood_accuracy", "inference"):
-        rows = (work / f"results/checks/{name}.csv").read_text().splitlines()
-        assert len(rows) == 4, rows
-    with xr.open_dataset(work / "results/short_powerlaw/posterior.nc") as ds:
-        assert ds.sizes["parameter"] == 12 and ds["samples"].attrs["units"]
+                for name in ds.variables:
+                    assert "units" in ds[name].attrs, name
+                assert {"git_commit", "config_json", "library_versions"} <= set(ds.attrs)
+    with xr.open_dataset(work / "results/short_powerlaw/posterior_torque.nc") as ds:
         assert list(ds["parameter_units"].values[:2]) == ["ln(Msun)", "ln(Msun)"]
-        for key in ("logz", "logzerr", "n_likelihood_calls", "wall_time_s", "summary",
-                    "sampler_settings", "git_commit"):
-            assert key in ds.attrs
-    with xr.open_dataset(work / "results/short_powerlaw/posterior_vacuum.nc") as ds:
-        assert ds.sizes["parameter"] == 10
-    with xr.open_dataset(work / "results/short_powerlaw/residual.nc") as ds:
-        assert ds.attrs["snr_residual_torque"] >= 0 and ds["residual_I_torque"].attrs["units"]
-    assert (work / "results/paper/figures/corner_intrinsic_short_table.png").exists()
-    assert (work / "results/paper/figures/corner_overlay.png").exists()
-    assert (work / "results/paper/figures/residuals.png").exists()
-    assert "SURROGATE" in (work / "results/paper/claims.md").read_text()
-    assert not (work / "checkpoints/short_powerlaw/posterior.pkl").exists()
-    assert (work / "results/paper/index.md").exists()
-    assert "\\begin{tabular}" in (work / "results/paper/table1.tex").read_text()
-    with xr.open_dataset(work / "results/short_powerlaw/disk_constant_mach.nc") as ds:
-        assert ds.attrs["f_Edd_paper"] == 287.0 and "f_Edd_definition" in ds.attrs
-
-    # the report and the rule graph of the test config
-    test_cfg = ["--configfile", "config/test.yaml"]
-    res = _run(["--report", "results/report.html"] + test_cfg, work)
-    assert res.returncode == 0, res.stdout + res.stderr
+    assert not any((work / "checkpoints").rglob("*.pkl"))
+    res = _run(["-n", "--cores", "2"] + TEST_CFG, work, check=True)
+    assert "Nothing to be done" in res.stdout + res.stderr
+    res = _run(["--report", "results/report.html"] + TEST_CFG, work, check=True)
     assert (work / "results/report.html").stat().st_size > 100_000
-    res = _run(["--rulegraph"] + test_cfg, work)
-    assert res.returncode == 0 and "digraph" in res.stdout and "posterior" in res.stdout
 
-    # complete: nothing to do; a change to one case reruns that case's jobs only
-    res = _run(["-n", "--cores", "2"] + test_cfg, work)
-    assert res.returncode == 0 and "Nothing to be done" in res.stdout + res.stderr
+
+def _edited_config(work, edit, name="edited.yaml"):
     cfg = yaml.safe_load((work / "config/test.yaml").read_text())
-    cfg["cases"]["short_type_II"]["Phi0"] = 1.0
-    # key order kept: Snakemake compares params (dicts here) including their order
-    (work / "config/changed.yaml").write_text(yaml.safe_dump(cfg, sort_keys=False))
-    res = _run(["-n", "--cores", "2", "--configfile", "config/changed.yaml"], work)
-    planned = [line for line in (res.stdout + res.stderr).splitlines()
-               if line.strip().startswith("wildcards:")]
-    assert planned and all("short_type_II" in line for line in planned), planned
+    edit(cfg)
+    (work / f"config/{name}").write_text(yaml.safe_dump(cfg, sort_keys=False))
+    return f"config/{name}"
+
+
+AGGREGATES = {"vacuum_plunge", "distances", "inference_summary", "likelihood_accuracy",
+              "plot_torques", "plot_corners", "plot_residuals", "claims", "table1",
+              "paper_index", "all"}
+
+
+@pytest.mark.slow
+def test_edits_rerun_exactly_what_reads_them(test_dag):
+    """Edit one value at a time and compare the planned jobs: an operational value reruns
+    nothing (a rule taking a whole config section as params would rerun), a sampler setting
+    reruns the posteriors and what follows and nothing upstream, one case's value reruns
+    that case's jobs and the summaries only."""
+    work = test_dag
+
+    def set_checkpoint(cfg):
+        cfg["sampler"]["checkpoint_every"] = 30
+
+    def add_workers(cfg):
+        cfg["flux"]["grid"] = {"workers": 1}
+
+    for edit in (set_checkpoint, add_workers):
+        assert plan(work, _edited_config(work, edit)) == set(), edit.__name__
+
+    def nlive(cfg):
+        cfg["sampler"]["nlive"] = 70
+
+    jobs = plan(work, _edited_config(work, nlive))
+    rules = {r for r, _ in jobs}
+    assert {("posterior", f"case={c}, model={m}") for c in ("short_table", "short_powerlaw",
+                                                          "short_type_II")
+            for m in ("torque", "vacuum")} <= jobs
+    assert rules == {"posterior", "inference_summary", "residual", "plot_corners",
+                     "plot_residuals", "disk_inversion", "plot_disk", "claims", "paper_index",
+                     "all"}
+
+    def phi0(cfg):
+        cfg["cases"]["short_type_II"]["Phi0"] = 1.0
+
+    jobs = plan(work, _edited_config(work, phi0))
+    per_case = {(r, w) for r, w in jobs if "case=" in w}
+    assert per_case and all("case=short_type_II" in w for _, w in per_case), per_case
+    assert {r for r, w in jobs if "case=" not in w} <= AGGREGATES
+
+
+@pytest.mark.slow
+def test_package_edits_rerun_the_rules_that_run_them(test_dag, tmp_path):
+    """An edit to emrigas/waveform.py reruns the rules whose scripts import it (directly or
+    through other modules) and what follows; an edit to plotting.py reruns only figures."""
+    work = tmp_path / "copy"
+    shutil.copytree(test_dag, work, symlinks=True)
+    module = work / "workflow/emrigas/plotting.py"
+    module.write_text(module.read_text() + "\n# an edit\n")
+    rules = {r for r, _ in plan(work)}
+    assert rules == {"plot_torques", "plot_corners", "plot_residuals", "plot_disk",
+                     "paper_index", "all"}, rules
+    module = work / "workflow/emrigas/waveform.py"
+    module.write_text(module.read_text() + "\n# an edit\n")
+    rules = {r for r, _ in plan(work)}
+    assert {"distance", "injection_waveform", "fit", "posterior", "likelihood_check"} <= rules
+    assert not rules & {"injection_trajectory", "vacuum_trajectory", "preprocess_torques",
+                        "surrogate_torque_table"}, rules
 
 
 def test_bad_config_fails_before_any_job(tmp_path):
-    """A config error stops `snakemake` at DAG construction, naming the key; nothing is written."""
+    """A config error (here NaN from YAML's .nan) stops `snakemake` at DAG construction,
+    naming the key; nothing is written."""
     work = _copy_workflow(tmp_path)
-    cfg = yaml.safe_load((work / "config/test.yaml").read_text())
-    cfg["cases"]["short_powerlaw"]["q"] = 1.5
-    (work / "config/bad.yaml").write_text(yaml.safe_dump(cfg))
+    text = (work / "config/test.yaml").read_text().replace("M1: 1.0e+6", "M1: .nan", 1)
+    (work / "config/bad.yaml").write_text(text)
     res = _run(["--cores", "2", "--configfile", "config/bad.yaml"], work)
     assert res.returncode != 0
-    assert "cases.short_powerlaw.q" in res.stdout + res.stderr
+    assert "cases.short_table.M1: nan is not a finite number" in res.stdout + res.stderr
     assert not (work / "results").exists()
 
 
@@ -139,20 +231,93 @@ def test_adding_a_case_adds_all_its_jobs(tmp_path):
     cfg = yaml.safe_load((work / "config/test.yaml").read_text())
     cfg["cases"]["short_new"] = dict(cfg["cases"]["short_powerlaw"], r0=6.5)
     (work / "config/added.yaml").write_text(yaml.safe_dump(cfg))
-    res = _run(["-n", "--cores", "2", "--configfile", "config/added.yaml"], work)
-    assert res.returncode == 0, res.stderr
-    out = res.stdout + res.stderr
-    for path in ("injection/trajectory.nc", "vacuum/trajectory.nc", "injection/waveform.nc",
-                 "fisher.nc", "likelihood_check.nc", "posterior.nc", "posterior_vacuum.nc",
-                 "residual.nc"):
-        assert f"results/short_new/{path}" in out, path
-    assert "results/paper/figures/corner_intrinsic_short_new.pdf" in out
+    jobs = plan(work, "config/added.yaml")
+    for rule in ("injection_trajectory", "vacuum_trajectory", "distance", "injection_waveform",
+                 "likelihood_check", "residual"):
+        assert (rule, "case=short_new") in jobs, rule
+    for rule in ("fit", "posterior"):
+        for model in ("torque", "vacuum"):
+            assert (rule, f"case=short_new, model={model}") in jobs
 
 
 def test_slurm_profile_builds_the_dag(tmp_path):
     """`snakemake --profile profiles/slurm -n`: the executor plugin is installed; no cluster."""
     work = _copy_workflow(tmp_path)
-    shutil.copytree(ROOT / "profiles", work / "profiles")
     res = _run(["--profile", "profiles/slurm", "-n"], work)
     assert res.returncode == 0, res.stdout + res.stderr
     assert "posterior" in res.stdout + res.stderr
+
+
+def _posterior(path):
+    with xr.open_dataset(path) as ds:
+        return ds["raw_samples"].values, float(ds.attrs["logz"]), ds.attrs["resumed"]
+
+
+@pytest.mark.slow
+def test_interrupted_posterior_resumes_exactly_and_only_its_own_checkpoint(tmp_path):
+    """Kill a posterior job once its checkpoint exists. (1) Rerun unchanged: it resumes
+    ("resuming from checkpoint") and gives the samples and ln Z of an uninterrupted run with
+    the same seed, although the test config's call cap stops it (a cap counted from the
+    resume would not). (2) Kill again, change the case's r0 and rerun: the checkpoint is
+    another run's, so it is removed ("starting ... fresh") and the posterior equals a fresh
+    run's with the new r0, inside its own prior."""
+    import signal
+    import time
+
+    target = "results/short_type_II/posterior_torque.nc"
+    env = dict(os.environ, PYTHONUNBUFFERED="1")
+
+    def config(r0):
+        cfg = yaml.safe_load((ROOT / "config/test.yaml").read_text())
+        cfg["sampler"].update(checkpoint_every=0.5, maxcall=30000, nlive=50)
+        cfg["cases"]["short_type_II"]["r0"] = r0
+        return cfg
+
+    def setup(name, r0):
+        work = tmp_path / name
+        work.mkdir()
+        _copy_workflow(work)
+        (work / "config/run.yaml").write_text(yaml.safe_dump(config(r0), sort_keys=False))
+        return work
+
+    args = [target, "--cores", "1", "--configfile", "config/run.yaml"]
+
+    def kill_after_checkpoint(work):
+        ck_dir = work / "checkpoints/short_type_II/posterior_torque"
+        proc = subprocess.Popen(SNAKEMAKE + args, cwd=work, stdout=subprocess.DEVNULL,
+                                stderr=subprocess.DEVNULL, env=env, start_new_session=True)
+        deadline = time.time() + 600
+        while not list(ck_dir.glob("*.pkl")) and proc.poll() is None and time.time() < deadline:
+            time.sleep(0.1)
+        assert list(ck_dir.glob("*.pkl")), "the job ended before writing a checkpoint"
+        time.sleep(1.0)
+        os.killpg(proc.pid, signal.SIGKILL)
+        proc.wait()
+        assert not (work / target).exists()
+        _run(args + ["--unlock"], work, check=True)
+
+    ref = setup("ref", 8.0)
+    _run(args, ref, check=True)
+    work = setup("work", 8.0)
+    kill_after_checkpoint(work)
+    _run(args + ["--rerun-incomplete"], work, check=True)
+    log = (work / "logs/posterior/short_type_II_torque.log").read_text()
+    assert "resuming from checkpoint" in log
+    (a, za, ra), (b, zb, rb) = _posterior(ref / target), _posterior(work / target)
+    assert rb and not ra
+    assert np.array_equal(a, b) and za == zb
+
+    fresh = setup("fresh", 8.2)
+    _run(args, fresh, check=True)
+    (work / target).unlink()
+    kill_after_checkpoint(work)
+    (work / "config/run.yaml").write_text(yaml.safe_dump(config(8.2), sort_keys=False))
+    _run(args + ["--rerun-incomplete"], work, check=True)
+    log = (work / "logs/posterior/short_type_II_torque.log").read_text()
+    assert "removed stale checkpoint" in log and "starting round 1 fresh" in log
+    (c, zc, _), (d, zd, rd) = _posterior(fresh / target), _posterior(work / target)
+    assert not rd and np.array_equal(c, d) and zc == zd
+    with xr.open_dataset(work / target) as ds:
+        r0 = ds["raw_samples"].sel(parameter="r0").values
+        assert ds["prior_lower"].sel(parameter="r0") <= 8.2 <= ds["prior_upper"].sel(parameter="r0")
+        assert abs(np.median(r0) - 8.2) < 0.01

@@ -35,13 +35,15 @@ properties:
     properties:
       rtol: {type: number, exclusiveMinimum: 0, maximum: 1.0e-6, default: 1.0e-10,
              description: "DOP853 relative tolerance"}
-      atol_r: {type: number, exclusiveMinimum: 0, default: 1.0e-11, description: "absolute tolerance on r [M1]"}
-      atol_phi: {type: number, exclusiveMinimum: 0, default: 1.0e-7, description: "absolute tolerance on Phi_phi [rad]"}
+      atol_r: {type: number, exclusiveMinimum: 0, maximum: 1.0e-6, default: 1.0e-11,
+               description: "absolute tolerance on r [M1]"}
+      atol_phi: {type: number, exclusiveMinimum: 0, maximum: 1.0e-3, default: 1.0e-7,
+                 description: "absolute tolerance on Phi_phi [rad]"}
       stop_offset: {type: number, exclusiveMinimum: 0, maximum: 0.5, default: 1.0e-3,
                     description: "stop at r_isco + stop_offset [M1]"}
       output_dt_s: {type: number, exclusiveMinimum: 0, default: 3600.0,
                     description: "cadence of the stored trajectory [s]"}
-      torque_margin: {type: number, minimum: 0, default: 1.0,
+      torque_margin: {type: number, minimum: 0, maximum: 50, default: 1.0,
                       description: "tabulated torques are resampled on [r_isco, r0 + torque_margin] [M1]"}
   torque_tables:
     type: object
@@ -75,27 +77,53 @@ properties:
     additionalProperties: false
     description: Disk-model inversion of the (A, n) posteriors (paper Sec. V).
     properties:
-      cases: {type: array, items: {type: string}, description: "cases to invert (Fig. 7)"}
-      log10_alpha: {type: array, items: {type: number}, minItems: 2, maxItems: 2,
+      cases: {type: array, items: {type: string}, uniqueItems: true,
+              description: "cases to invert (Fig. 6); each must be a key of cases"}
+      log10_alpha: {type: array, items: {type: number, minimum: -10, maximum: 0}, minItems: 2, maxItems: 2,
                     description: "log-uniform prior range of the viscosity alpha"}
-      log10_f_Edd: {type: array, items: {type: number}, minItems: 2, maxItems: 2,
+      log10_f_Edd: {type: array, items: {type: number, minimum: -10, maximum: 10}, minItems: 2, maxItems: 2,
                     description: "log-uniform prior range of the Eddington ratio"}
   sampler:
     type: object
     additionalProperties: false
-    required: [nlive, bound, sample, dlogz]
+    required: [nlive, bound, sample, dlogz, reference_prior]
     description: dynesty settings and the default priors of every case.
     properties:
       name: {enum: [dynesty], default: dynesty}
-      nlive: {type: integer, minimum: 20, maximum: 10000, description: "live points"}
+      nlive: {type: integer, minimum: 25, maximum: 10000,
+              description: "live points (more than twice the 12 dimensions)"}
       bound: {enum: [none, single, multi, balls, cubes]}
       sample: {enum: [auto, unif, rwalk, slice, rslice]}
       dlogz: {type: number, exclusiveMinimum: 0, description: "stopping criterion on ln Z"}
-      walks: {type: integer, minimum: 1}
+      walks: {type: integer, minimum: 1, description: "dynesty walks (rwalk) / slices (slice, rslice)"}
       maxcall: {type: integer, minimum: 1000, description: "cap on likelihood calls (tests)"}
-      checkpoint_every: {type: number, exclusiveMinimum: 0, default: 60,
-                         description: "seconds between checkpoints"}
-      seed: {type: integer, minimum: 0, default: 0}
+      checkpoint_every: {type: number, exclusiveMinimum: 0, maximum: 86400, default: 60,
+                         description: "seconds between checkpoints (changes how a job runs, not what it computes: no rerun)"}
+      box_floor: {type: number, exclusiveMinimum: 0, maximum: 1, default: 0.2,
+                  description: "smallest scale of a whitened direction of the box, in units of its Fisher width"}
+      edge:
+        type: object
+        additionalProperties: false
+        description: the edge test after each run (emrigas.sampling)
+        default: {share: 0.01, band: 0.02, widen: 2.0, max_rounds: 3}
+        properties:
+          share: {type: number, exclusiveMinimum: 0, exclusiveMaximum: 1, default: 0.01,
+                  description: "posterior mass near a soft bound that makes the bound move"}
+          band: {type: number, exclusiveMinimum: 0, maximum: 0.25, default: 0.02,
+                 description: "'near': within this fraction of the box width"}
+          widen: {type: number, exclusiveMinimum: 1, maximum: 100, default: 2.0,
+                  description: "a touched bound moves this many times further from the best fit"}
+          max_rounds: {type: integer, minimum: 1, maximum: 10, default: 3,
+                       description: "runs at most (a posterior still touching is flagged)"}
+      reference_prior:
+        type: object
+        additionalProperties: false
+        required: [A, n]
+        description: uniform A and n prior that ln B(torque:vacuum) is quoted for
+        properties:
+          A: {type: array, items: {type: number, minimum: -1, maximum: 1}, minItems: 2, maxItems: 2}
+          n: {type: array, items: {type: number, minimum: -10, maximum: 20}, minItems: 2, maxItems: 2}
+      seed: {type: integer, minimum: 0, default: 0, description: "seed of the sampler's numpy Generator"}
       priors: {$ref: "#/$defs/priors"}
   cases:
     type: object
@@ -106,20 +134,20 @@ $defs:
   priors:
     type: object
     description: >
-      Uniform boxes: a parameter name (lnM1, lnM2, a, r0, Phi0, D_L, cos_theta_S, phi_S,
-      cos_theta_K, phi_K, A, n) maps to [lower, upper] or to {width_sigma: k} (injection +- k
-      Fisher sigmas); default_width_sigma applies to the others.
+      Prior boxes (emrigas.sampling): the fitted parameters span z in [-w, w] in the whitened
+      coordinates of the model's fit, w = default_width_sigma; a parameter name (lnM1, lnM2,
+      a, r0, Phi0, D_L, cos_theta_S, phi_S, cos_theta_K, phi_K, A, n) mapped to [lower, upper]
+      is instead sampled directly in those bounds and left out of the fit.
     additionalProperties: false
     properties:
-      default_width_sigma: {type: number, exclusiveMinimum: 0}
+      default_width_sigma: {type: number, exclusiveMinimum: 0, maximum: 1000,
+                            description: "half-width of the box in the fit's whitened coordinates"}
     patternProperties:
       "^(lnM1|lnM2|a|r0|Phi0|D_L|cos_theta_S|phi_S|cos_theta_K|phi_K|A|n)$":
-        oneOf:
-          - {type: array, items: {type: number}, minItems: 2, maxItems: 2}
-          - type: object
-            additionalProperties: false
-            required: [width_sigma]
-            properties: {width_sigma: {type: number, exclusiveMinimum: 0}}
+        type: array
+        items: {type: number}
+        minItems: 2
+        maxItems: 2
   case:
     type: object
     additionalProperties: false
@@ -127,7 +155,8 @@ $defs:
                snr, torque]
     properties:
       M1: {type: number, minimum: 1.0e+4, maximum: 1.0e+9, description: "primary mass [Msun]"}
-      q: {type: number, exclusiveMinimum: 0, exclusiveMaximum: 1, description: "mass ratio M2/M1"}
+      q: {type: number, minimum: 1.0e-7, maximum: 0.1,
+          description: "mass ratio M2/M1 (the test-particle E/IMRI range of the models, parameters.Q_RANGE)"}
       a: {type: number, minimum: 0, exclusiveMaximum: 1, description: "primary spin a/M1 (prograde)"}
       r0: {type: number, exclusiveMinimum: 0, maximum: 100, description: "initial radius [M1], > r_isco(a)"}
       phi_S: {type: number, minimum: 0, maximum: 6.283185307179586, description: "sky azimuth [rad]"}
@@ -135,15 +164,17 @@ $defs:
       phi_K: {type: number, minimum: 0, maximum: 6.283185307179586, description: "spin azimuth [rad]"}
       theta_K: {type: number, minimum: 0, maximum: 3.141592653589793, description: "spin polar angle [rad]"}
       Phi0: {type: number, minimum: 0, maximum: 6.283185307179586, description: "initial azimuthal phase [rad]"}
-      Sigma0: {type: number, minimum: 0, description: "surface density at r = 10 M1 [kg/m^2]"}
-      sigma_slope: {type: number, default: -0.5, description: "d ln Sigma / d ln r of the disk"}
+      Sigma0: {type: number, minimum: 0, maximum: 1.0e+12, description: "surface density at r = 10 M1 [kg/m^2]"}
+      sigma_slope: {type: number, minimum: -3, maximum: 3, default: -0.5,
+                    description: "d ln Sigma / d ln r of the disk (Type I/II torques)"}
       alpha: {type: number, exclusiveMinimum: 0, maximum: 1, description: "Shakura-Sunyaev viscosity"}
-      Mach: {type: number, exclusiveMinimum: 1, description: "disk Mach number r/H"}
+      Mach: {type: number, exclusiveMinimum: 1, maximum: 1000, description: "disk Mach number r/H"}
       T_obs: {type: number, exclusiveMinimum: 0, maximum: 10, description: "observation time [yr]"}
       priors: {$ref: "#/$defs/priors"}
-      snr: {type: number, exclusiveMinimum: 0, description: "target SNR that fixes D_L"}
+      snr: {type: number, exclusiveMinimum: 0, maximum: 1.0e+4, description: "target SNR that fixes D_L"}
       paper:
         type: object
+        additionalProperties: false
         description: the paper's quoted values for this case, used only for comparison
         properties:
           D_L_Gpc: {type: number, exclusiveMinimum: 0}

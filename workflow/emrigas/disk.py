@@ -81,7 +81,9 @@ def invert(model, m1_msun, amp_samples, n_samples, log_alpha_range, log_f_range,
     amp = np.repeat(np.asarray(amp_samples, float), n_draws)
     nn = np.repeat(np.asarray(n_samples, float), n_draws)
     la = rng.uniform(*log_alpha_range, amp.size)
-    ok = amp > 0
+    ok = amp > 0  # an outward torque (A <= 0) has no disk solution: those draws are dropped
+    amp, nn, la = amp[ok], nn[ok], la[ok]
+    ok = ok[ok]
     lf = np.full(amp.size, np.nan)
     lf[ok] = np.log10(0.1) + (np.log10(amp[ok] / amp_ref) - p * (la[ok] - np.log10(0.01))) / s
     h = 1.06 * np.std(n_samples) * len(n_samples) ** -0.2 if np.std(n_samples) > 0 else 1.0

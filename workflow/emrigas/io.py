@@ -29,10 +29,24 @@ def git_commit(root=None):
         return "unknown"
 
 
+def library_versions():
+    """Versions of the libraries whose numerics the products depend on."""
+    from importlib.metadata import PackageNotFoundError, version
+
+    out = {}
+    for name in ("numpy", "scipy", "numba", "dynesty", "xarray", "netCDF4"):
+        try:
+            out[name] = version(name)
+        except PackageNotFoundError:
+            pass
+    return out
+
+
 def provenance(config=None, inputs=None, **extra):
-    """Provenance attributes: code version, commit, time, config used and input sources."""
+    """Provenance attributes: code version, commit, libraries, config used and input sources."""
     # No creation time: the same inputs and code give the same file, bit for bit.
-    attrs = {"code": "emrigas", "code_version": __version__, "git_commit": git_commit()}
+    attrs = {"code": "emrigas", "code_version": __version__, "git_commit": git_commit(),
+             "library_versions": json.dumps(library_versions(), sort_keys=True)}
     if config is not None:
         attrs["config_json"] = json.dumps(config, sort_keys=True, default=float)
     if inputs:
@@ -51,12 +65,37 @@ def _netcdf_attr(value):
     return value
 
 
-def write_netcdf(ds, path, encoding=None, **prov):
-    """Write ``ds`` atomically after checking units; ``prov`` goes to ``provenance``;
-    ``encoding`` is passed to ``to_netcdf`` (e.g. compression of long coordinates)."""
+class NonFiniteOutputError(ValueError):
+    """A product would contain NaN or infinity where a number is expected."""
+
+
+def nonfinite_entries(ds, allow=()):
+    """Names of float variables (coordinates included) and numeric attributes of ``ds`` that
+    hold NaN or infinity, except the variables in ``allow``."""
+    import numpy as np
+
+    bad = [n for n in ds.variables if n not in allow and ds[n].dtype.kind in "fc"
+           and not np.all(np.isfinite(ds[n].values))]
+    for k, v in ds.attrs.items():
+        if isinstance(v, float) and not np.isfinite(v):
+            bad.append(f"attribute {k}")
+    return bad
+
+
+def write_netcdf(ds, path, encoding=None, allow_nonfinite=(), **prov):
+    """Write ``ds`` atomically after checking units and finiteness; ``prov`` goes to
+    ``provenance``; ``encoding`` is passed to ``to_netcdf`` (e.g. compression).
+
+    Every variable and coordinate needs a ``units`` attribute. NaN or infinity in a float
+    variable or numeric attribute raises ``NonFiniteOutputError`` and writes nothing, except
+    in the variables named in ``allow_nonfinite`` (where -inf has a meaning, e.g. ln L
+    outside the template's domain)."""
     missing = [n for n in list(ds.variables) if "units" not in ds[n].attrs]
     if missing:
         raise ValueError(f"{path}: variables without a 'units' attribute: {missing}")
+    bad = nonfinite_entries(ds, allow_nonfinite)
+    if bad:
+        raise NonFiniteOutputError(f"{path}: NaN or infinite values in {bad}; nothing written")
     ds = ds.copy()
     ds.attrs.update(provenance(**prov))
     ds.attrs = {k: _netcdf_attr(v) for k, v in ds.attrs.items()}
@@ -70,3 +109,16 @@ def write_netcdf(ds, path, encoding=None, **prov):
         if tmp.exists():
             tmp.unlink()
     return path
+
+
+def rule_logging(smk, name="rule"):
+    """A logger writing to the rule's log file, with Python warnings and stderr sent there
+    too, so that a job's whole story is in ``logs/<rule>/``."""
+    import logging
+    import sys
+
+    logging.basicConfig(filename=smk.log[0], level=logging.INFO,
+                        format="%(asctime)s %(message)s", force=True)
+    logging.captureWarnings(True)
+    sys.stderr = open(smk.log[0], "a")
+    return logging.getLogger(name)

@@ -1,4 +1,10 @@
-"""Figures of the paper, drawn from the workflow's netCDF products only."""
+"""Figures of the paper, drawn from the workflow's netCDF products only.
+
+Figure numbers follow the supplied tex: 1 torques, 2 residuals, 3 case-1 corner, 4 case 2
+against its analytic twin, 5 case-3 corner, 6 disk inversion, 7-9 the appendix's full corners.
+"""
+
+import math
 
 import matplotlib
 
@@ -7,18 +13,25 @@ import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
 
 COLORS = {"gw": "tab:blue", "env": "tab:orange", "type_I": "tab:red"}
+SURROGATE_NOTE = ("SURROGATE torque series: seeded stand-ins with the statistics the paper "
+                  "reports (the Derdzinski et al. 2021 series are not public)")
+
+
+def save_figure(fig, pdf, png, dpi=130):
+    fig.savefig(pdf)
+    fig.savefig(png, dpi=dpi)
+    plt.close(fig)
 
 
 def surrogate_caption(datasets):
     """The figure's label when any of its torque series is a surrogate."""
     if any(ds.attrs["source"] == "surrogate" for ds in datasets):
-        return ("SURROGATE torque series: seeded stand-ins with the statistics the paper reports "
-                "(the Derdzinski et al. 2021 series are not public)")
+        return SURROGATE_NOTE
     return "Torque series from hydrodynamic simulations"
 
 
 def torque_figure(datasets, names):
-    """Paper Fig. 2: per case, top: |GW torque|, |disk torque|, |Type I torque| vs r;
+    """Paper Fig. 1: per case, top: |GW torque|, |disk torque|, |Type I torque| vs r;
     bottom: |FFT| of disk / Type I torque vs M1 k_r. ``datasets`` are results/torques files."""
     n = len(datasets)
     fig, axes = plt.subplots(2, n, figsize=(4.2 * n, 6.4), squeeze=False,
@@ -47,87 +60,138 @@ def torque_figure(datasets, names):
     return fig
 
 
-LABELS = {"lnM1": r"$\ln M_1/M_\odot$", "lnM2": r"$\ln M_2/M_\odot$", "a": r"$a/M_1$",
-          "r0": r"$r_0/M_1$", "Phi0": r"$\Phi_{\phi 0}$", "D_L": r"$D_L$ [Gpc]",
-          "cos_theta_S": r"$\cos\theta_S$", "phi_S": r"$\Phi_S$", "cos_theta_K": r"$\cos\theta_K$",
-          "phi_K": r"$\Phi_K$", "A": r"$A$", "n": r"$n$"}
+SYMBOLS = {"lnM1": r"\ln M_1", "lnM2": r"\ln M_2", "a": r"a/M_1", "r0": r"r_0/M_1",
+           "Phi0": r"\Phi_{\phi 0}", "D_L": r"D_L\,[\mathrm{Gpc}]", "cos_theta_S": r"\cos\theta_S",
+           "phi_S": r"\Phi_S", "cos_theta_K": r"\cos\theta_K", "phi_K": r"\Phi_K", "A": "A",
+           "n": "n"}
 INTRINSIC = ("lnM1", "lnM2", "a", "A", "n")
+ABSOLUTE = ("A", "n")  # shown as values (their expected value marked); the rest as offsets
+
+
+def _decade(x):
+    return int(math.floor(math.log10(x))) if x > 0 else 0
+
+
+def display_transform(name, samples, truth):
+    """(shift, scale, label): the plotted quantity is (x - shift) / scale. A and n are shown
+    as values, the others as offsets from the injection, each in a power of ten chosen from
+    the posterior's spread, so that no axis needs an offset tick label."""
+    spread = float(np.percentile(samples, 95) - np.percentile(samples, 5))
+    shift = 0.0 if name in ABSOLUTE else float(truth)
+    ref = max(spread, abs(truth) if name in ABSOLUTE else 0.0)
+    k = _decade(ref) if name == "A" or name not in ABSOLUTE else 0
+    k = 0 if -1 <= k <= 1 else k
+    scale = 10.0 ** k
+    sym = SYMBOLS[name]
+    body = sym if name in ABSOLUTE else rf"\Delta {sym}"
+    label = f"${body}$" if k == 0 else rf"${body}\ [10^{{{k}}}]$"
+    return shift, scale, label
+
+
+def _interval_text(x, weights=None):
+    """'median +hi -lo' of the 90% interval with two significant digits of its width."""
+    q05, q50, q95 = np.percentile(x, [5, 50, 95])
+    width = max(q95 - q05, 1e-300)
+    digits = max(0, 1 - _decade(width))
+    return f"{q50:.{digits}f}$^{{+{q95 - q50:.{digits}f}}}_{{-{q50 - q05:.{digits}f}}}$"
 
 
 def corner_figure(posteriors, names, parameters=INTRINSIC, title=""):
-    """Corner plot of equal-weight samples of one or more posterior files (overlaid), with the
-    injection (expected A, n) marked; paper Figs. 4-6 and the appendix."""
+    """Corner plot of equal-weight samples of one or more posterior files (overlaid), with
+    the injection (expected A, n) marked and always inside the axes; paper Figs. 3-5, 7-9.
+    Axes are offsets from the injection (A and n: values) in readable powers of ten."""
     import corner
 
-    fig = None
     colors = ["tab:blue", "tab:orange", "tab:green", "tab:red"]
-    handles = []
-    for k, (ds, name) in enumerate(zip(posteriors, names)):
-        sel = [p for p in parameters if p in list(ds["parameter"].values)]
-        x = ds["samples"].sel(parameter=sel).values
-        truth = ds["injection"].sel(parameter=sel).values
-        # a collapsed run (e.g. the test config's call cap) has columns without spread
-        ranges = [1.0 if np.ptp(c) > 0 else (c[0] - max(1e-6 * abs(c[0]), 1e-12),
-                                             c[0] + max(1e-6 * abs(c[0]), 1e-12)) for c in x.T]
-        fig = corner.corner(x, fig=fig, labels=[LABELS[p] for p in sel], color=colors[k],
-                            range=ranges,
-                            truths=truth, truth_color="k", quantiles=[0.05, 0.5, 0.95],
-                            show_titles=len(posteriors) == 1, title_fmt=".3g",
-                            hist_kwargs={"density": True}, plot_datapoints=False)
-        handles.append(plt.Line2D([], [], color=colors[k], label=name))
-    fig.legend(handles=handles + [plt.Line2D([], [], color="k", label="injection / expected")],
-               loc="upper right", fontsize=9)
+    first = posteriors[0]
+    sel = [p for p in parameters if p in list(first["parameter"].values)]
+    truth = first["injection"].sel(parameter=sel).values
+    base = first["samples"].sel(parameter=sel).values
+    transforms = [display_transform(p, base[:, k], truth[k]) for k, p in enumerate(sel)]
+    shift = np.array([t[0] for t in transforms])
+    scale = np.array([t[1] for t in transforms])
+    shown = [(ds["samples"].sel(parameter=sel).values - shift) / scale for ds in posteriors]
+    truth_shown = (truth - shift) / scale
+    ranges = []
+    for k in range(len(sel)):
+        lo = min(min(np.percentile(x[:, k], 0.5) for x in shown), truth_shown[k])
+        hi = max(max(np.percentile(x[:, k], 99.5) for x in shown), truth_shown[k])
+        pad = 0.08 * (hi - lo) if hi > lo else max(1e-12, 1e-6 * abs(lo))
+        ranges.append((lo - pad, hi + pad))
+    fig = None
+    for k, x in enumerate(shown):
+        fig = corner.corner(x, fig=fig, labels=[t[2] for t in transforms], color=colors[k],
+                            range=ranges, truths=truth_shown, truth_color="k",
+                            quantiles=[0.05, 0.5, 0.95], show_titles=False, max_n_ticks=3,
+                            labelpad=0.08, label_kwargs={"fontsize": 11},
+                            hist_kwargs={"density": True}, plot_datapoints=False,
+                            levels=(0.5, 0.9))
+    axes = np.array(fig.axes).reshape(len(sel), len(sel))
+    for k in range(len(sel)):
+        texts = [_interval_text(x[:, k]) for x in shown]
+        axes[k, k].set_title("\n".join(texts), fontsize=8)
+    for ax in fig.axes:
+        ax.tick_params(labelsize=8, labelrotation=0)
+        for label in ax.get_xticklabels():
+            label.set_rotation(0)
+    handles = [plt.Line2D([], [], color=colors[k], label=n) for k, n in enumerate(names)]
+    handles.append(plt.Line2D([], [], color="k", label="injection (expected A, n)"))
+    fig.legend(handles=handles, loc="upper right", fontsize=9, title="90% intervals in titles",
+               title_fontsize=8)
     if title:
-        fig.suptitle(title, fontsize=9, color="darkred")
+        fig.suptitle(title, fontsize=10, color="darkred" if "SURROGATE" in title else "k")
+    fig.subplots_adjust(bottom=0.12, left=0.12, top=0.9)
     return fig
 
 
-def residual_figure(residuals, names, n_bins=2000):
-    """Paper Fig. 3: channel-I residual of the best-fit torque template per case (max |h| per
-    time bin, so a 1e7-sample series stays readable), residual SNRs in the legend."""
-    fig, axes = plt.subplots(len(residuals), 1, figsize=(7, 2.2 * len(residuals)), squeeze=False)
+def residual_figure(residuals, names, surrogate=()):
+    """Paper Fig. 2: channel-I residual of each model's best fit (largest |residual| per time
+    bin), with the injection for scale and the residual SNRs in the legend."""
+    fig, axes = plt.subplots(len(residuals), 1, figsize=(7.5, 2.3 * len(residuals)),
+                             squeeze=False)
     for ax, ds, name in zip(axes[:, 0], residuals, names):
-        t = ds["t"].values / 86400.0
+        t = ds["t_bin"].values / 86400.0
+        ax.plot(t, ds["peak_I_injection"].values, color="0.8", lw=0.7, label="injection")
         for model, color in (("vacuum", "tab:gray"), ("torque", "tab:blue")):
-            h = ds[f"residual_I_{model}"].values
-            edges = np.linspace(0, h.size, n_bins + 1).astype(int)
-            peak = np.maximum.reduceat(np.abs(h), edges[:-1])
-            ax.plot(t[edges[:-1]], peak, color=color, lw=0.7,
-                    label=f"{model} best fit, SNR = {ds.attrs[f'snr_residual_{model}']:.2f}")
+            ax.plot(t, ds[f"peak_I_{model}"].values, color=color, lw=0.7,
+                    label=f"{model} best fit: residual SNR {ds.attrs[f'snr_residual_{model}']:.2f}")
         ax.set_yscale("log")
-        ax.set_title(name, fontsize=9)
+        ax.set_title(name + (" (SURROGATE torque series)" if name in surrogate else ""),
+                     fontsize=9, color="darkred" if name in surrogate else "k")
         ax.set_ylabel(r"$|h_{\rm inj} - h_{\rm best}|_{\rm I}$")
-        ax.legend(fontsize=8)
+        ax.legend(fontsize=7, loc="lower left")
     axes[-1, 0].set_xlabel("t [days]")
     fig.tight_layout()
     return fig
 
 
-def disk_figure(datasets, bins=50):
-    """Paper Fig. 7: weighted (alpha, f_Edd) posterior samples of the disk models (50% and
-    90% regions of a weighted histogram), truth of the case config marked."""
-    fig, axes = plt.subplots(1, len(datasets), figsize=(4.6 * len(datasets), 4.0), squeeze=False)
+def disk_figure(datasets, case, surrogate=False):
+    """Paper Fig. 6: posterior of (alpha, f_Edd) for each disk model (50% and 90% regions of
+    a weighted histogram), the case's truth marked."""
+    fig, axes = plt.subplots(1, len(datasets), figsize=(4.8 * len(datasets), 4.2), squeeze=False)
     for ax, ds in zip(axes[0], datasets):
         w = ds["weight"].values
         ok = w > 0
+        model = ds.attrs["model"].replace("_", " ").replace("mach", "Mach")
+        ax.set_title(f"{model} (n = {ds.attrs['n_model']:.2f})", fontsize=9)
+        ax.set_xlabel(r"$\log_{10} f_{\rm Edd}$")
+        ax.set_ylabel(r"$\log_{10}\alpha$")
         if not ok.any():  # every A sample <= 0 (outward torque): no disk solution
             ax.text(0.5, 0.5, "no disk solution:\nA <= 0 in every sample", ha="center",
                     transform=ax.transAxes)
             continue
         hist, xe, ye = np.histogram2d(ds["log10_f_Edd"].values[ok], ds["log10_alpha"].values[ok],
-                                      bins=bins, weights=w[ok])
+                                      bins=50, weights=w[ok])
         order = np.sort(hist.ravel())[::-1]
-        cum = np.cumsum(order)
+        cum = np.cumsum(order) / order.sum()
         levels = sorted({order[min(np.searchsorted(cum, p), order.size - 1)] for p in (0.9, 0.5)})
         ax.contourf(0.5 * (xe[1:] + xe[:-1]), 0.5 * (ye[1:] + ye[:-1]), hist.T,
                     levels=levels + [hist.max() * 1.001], colors=["tab:blue", "navy"][:len(levels)],
                     alpha=0.6)
         ax.plot(np.log10(ds.attrs["f_Edd_true"]), np.log10(ds.attrs["alpha_true"]), "k*",
-                ms=12, label=f"truth: f_Edd = {ds.attrs['f_Edd_true']:.3g} (paper: 287)")
-        ax.set_xlabel(r"$\log_{10} f_{\rm Edd}$")
-        ax.set_ylabel(r"$\log_{10}\alpha$")
-        ax.set_title(f"{ds.attrs['model'].replace('_', ' ')} (n = {ds.attrs['n_model']:.2f})",
-                     fontsize=9)
+                ms=12, label=f"truth: f_Edd = {ds.attrs['f_Edd_true']:.3g}")
         ax.legend(fontsize=7, loc="upper left")
+    title = f"{case}: disk inversion" + (f"  ({SURROGATE_NOTE})" if surrogate else "")
+    fig.suptitle(title, fontsize=8, color="darkred" if surrogate else "k")
     fig.tight_layout()
     return fig

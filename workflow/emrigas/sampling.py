@@ -1,206 +1,471 @@
-r"""Nested sampling of the 12-parameter posterior with dynesty (paper Sec. IV, appendix).
+r"""Nested sampling of a model's posterior with dynesty, in prior boxes tested for containment.
 
-Priors are uniform boxes: for each parameter either explicit bounds from the config or
-injection +- width_sigma x its Fisher 1-sigma (``results/{case}/fisher.nc``), clipped to the
-physical range (|cos| <= 1, angles in [0, 2 pi) declared periodic to the sampler). The vacuum
-model fixes A = 0 (and n, which is then irrelevant) and samples the other 10 parameters.
+**Prior.** Uniform over a box in sampling coordinates x = (z, d):
 
-dynesty writes a checkpoint every ``checkpoint_every`` seconds to a file that is not a rule
-output; a rerun with the file present resumes from it (``run``), so an interrupted job does not
-start over, and because the checkpoint holds the random state the result is the same.
+* z: the model's fitted parameters in the whitened coordinates of its fit
+  (``fit_{model}.nc``): theta = theta_best + B z, where the columns of B are the Fisher
+  matrix's whitened directions scaled by their line widths (where ln L has fallen by 1/2).
+  In z the posterior is close to a unit ball, whatever the degeneracies of theta (case 1's
+  masses and r0 correlate to 1 - 1e-10), so dynesty's ellipsoids and slices work in a
+  well-conditioned space. The box is z_k in [-w, w], w = ``default_width_sigma``: in theta a
+  parallelepiped aligned with the degeneracies.
+* d: parameters with explicit [lower, upper] bounds in the config (left out of the fit, e.g.
+  case 3's spin orientation), sampled as they are; an azimuth whose bounds span the full
+  circle is periodic to dynesty.
+
+The prior is truncated at the physical limits (``parameters.physical_limits``: a inside the
+flux table, |cos| <= 1, D_L > 0, and the reference prior of A and n): outside them ln L =
+-inf. Such a limit is *hard*: the posterior may pile up there.
+
+**Edge test** (``sample_with_edge_test``). After a run, a coordinate whose posterior puts more
+than ``share`` of its mass within ``band`` x (box width) of a soft bound has that bound moved
+``widen`` times further from the best fit, and the run is repeated in the new box, for at
+most ``max_rounds`` rounds. Every round's box, edge fractions, ln Z and cost are kept; a
+posterior still touching after the last round is flagged (``contained = False``).
+
+**Checkpoints.** Each round checkpoints every ``checkpoint_every`` seconds to
+``<dir>/round<k>-<digest>.pkl``, where the digest hashes the likelihood's inputs, the sampler
+settings, the seed and the round's box. A rerun resumes only a checkpoint with its own
+digest, says so, and removes any other (stale) checkpoint, saying that it starts fresh. A
+resumed run gives the same samples and ln Z as an uninterrupted one with the same seed:
+dynesty restores its random state, and the call cap is what was left of it.
 """
 
+import glob
+import hashlib
+import json
 import logging
 import os
 import time
+from dataclasses import dataclass, replace
 
 import numpy as np
 
-from .likelihood import PARAMETERS, PERIODIC
+from .parameters import PARAMETERS, PERIODIC, TWO_PI, UNITS
 
-TWO_PI = 2.0 * np.pi
-PHYSICAL = {"cos_theta_S": (-1.0, 1.0), "cos_theta_K": (-1.0, 1.0), "Phi0": (0.0, TWO_PI),
-            "phi_S": (0.0, TWO_PI), "phi_K": (0.0, TWO_PI), "D_L": (1e-3, np.inf)}
+SAMPLER_KEYS = ("nlive", "bound", "sample", "dlogz", "walks", "maxcall")
 
 
-def prior_bounds(theta0, sigma, prior_cfg):
-    """(lower, upper) arrays over PARAMETERS.
+@dataclass(frozen=True)
+class Box:
+    """A uniform prior: theta = center + basis @ z (z over ``white``), theta[direct] = d,
+    x = (z, d) in [lower, upper], ``fixed`` parameters (index, value) not sampled, and theta
+    truncated at ``limits`` (name -> (lo, hi)). ``hard_lower``/``hard_upper`` mark bounds of
+    x that sit on a physical limit (the edge test leaves them)."""
 
-    ``prior_cfg`` maps a parameter name to ``[lo, hi]`` (explicit) or to ``{width_sigma: k}``;
-    others take ``default_width_sigma`` x sigma around theta0. Periodic angles whose box
-    would exceed 2 pi take their full range; boxes are clipped to the physical range.
-    """
-    default = prior_cfg.get("default_width_sigma", 10.0)
-    lo, hi = np.empty(len(PARAMETERS)), np.empty(len(PARAMETERS))
-    for i, name in enumerate(PARAMETERS):
-        spec = prior_cfg.get(name, {})
-        if isinstance(spec, (list, tuple)):
-            lo[i], hi[i] = spec
-        else:
-            if not (np.isfinite(sigma[i]) and sigma[i] > 0):
-                raise ValueError(
-                    f"config key sampler.priors.{name} (or cases.<case>.priors.{name}): the "
-                    f"Fisher sigma of {name} is undefined (the data do not constrain it); give "
-                    f"explicit bounds [lower, upper]")
-            k = spec.get("width_sigma", default)
-            lo[i], hi[i] = theta0[i] - k * sigma[i], theta0[i] + k * sigma[i]
-        if name in PHYSICAL:
-            p_lo, p_hi = PHYSICAL[name]
-            if name in PERIODIC and hi[i] - lo[i] >= p_hi - p_lo:
-                lo[i], hi[i] = p_lo, p_hi
-            elif name not in PERIODIC:
-                lo[i], hi[i] = max(lo[i], p_lo), min(hi[i], p_hi)
-        if not hi[i] > lo[i]:
-            raise ValueError(f"prior of {name}: empty range [{lo[i]}, {hi[i]}]")
-    return lo, hi
-
-
-class Posterior:
-    """Prior transform and log-likelihood over the free parameters (picklable for a Pool).
-
-    ``fixed`` maps parameter indices to values held fixed (the vacuum model: A = 0, n = 0).
-    An angle is periodic to dynesty only when its box is the full circle.
-    """
-
-    def __init__(self, like, lo, hi, fixed=None):
-        self.like, self.lo, self.hi = like, np.asarray(lo), np.asarray(hi)
-        self.fixed = dict(fixed or {})
-        self.free = [i for i in range(len(PARAMETERS)) if i not in self.fixed]
-        self.names = [PARAMETERS[i] for i in self.free]
+    center: np.ndarray  # 12
+    basis: np.ndarray  # 12 x n_white
+    white: tuple
+    direct: tuple
+    lower: np.ndarray  # n_white + n_direct
+    upper: np.ndarray
+    hard_lower: np.ndarray
+    hard_upper: np.ndarray
+    fixed: tuple = ()
+    limits: tuple = ()  # ((name, lo, hi), ...)
 
     @property
-    def ndim(self):
-        return len(self.free)
+    def coordinates(self):
+        return [f"z{k}" for k in range(len(self.white))] + [PARAMETERS[i] for i in self.direct]
+
+    @property
+    def free(self):
+        return sorted(self.white + self.direct)
+
+    @property
+    def names(self):
+        return [PARAMETERS[i] for i in self.free]
 
     @property
     def periodic(self):
-        """Indices (among the free parameters) of angles whose box is the full circle."""
-        out = [k for k, i in enumerate(self.free) if PARAMETERS[i] in PERIODIC
-               and np.isclose(self.hi[i] - self.lo[i], TWO_PI)]
+        """Indices among x of azimuths sampled directly over the full circle."""
+        nw = len(self.white)
+        out = [nw + k for k, i in enumerate(self.direct) if PARAMETERS[i] in PERIODIC
+               and np.isclose(self.upper[nw + k] - self.lower[nw + k], TWO_PI)]
         return out or None
 
-    def full(self, x):
-        theta = np.empty(len(PARAMETERS))
-        theta[self.free] = x
-        for i, v in self.fixed.items():
-            theta[i] = v
-        return theta
+    def theta(self, x):
+        """The 12-vector of sampling coordinates x (one point or an array of points)."""
+        x = np.atleast_2d(x)
+        nw = len(self.white)
+        out = np.repeat(self.center[None, :], x.shape[0], axis=0)
+        out += x[:, :nw] @ self.basis.T
+        out[:, list(self.direct)] = x[:, nw:]
+        return out
+
+    def inside_limits(self, theta):
+        return all(lo <= theta[PARAMETERS.index(name)] <= hi for name, lo, hi in self.limits)
+
+    @property
+    def log_volume(self):
+        """ln of the box's volume in theta over the free parameters (in their units): the
+        parallelepiped's |det B| times the widths of x (physical truncation not removed:
+        ln Z + log_volume = ln int L dtheta either way)."""
+        widths = np.sum(np.log(self.upper - self.lower))
+        if not self.white:
+            return float(widths)
+        sub = self.basis[list(self.white), :]
+        return float(np.linalg.slogdet(sub)[1] + widths)
+
+    def log_volume_of(self, names):
+        """ln of the volume of the named parameters' own ranges (direct coordinates only)."""
+        out = 0.0
+        for name in names:
+            k = len(self.white) + self.direct.index(PARAMETERS.index(name))
+            out += np.log(self.upper[k] - self.lower[k])
+        return float(out)
+
+    def extent(self):
+        """(lower, upper) of each of the 12 parameters over the box (its projection)."""
+        nw = len(self.white)
+        half = 0.5 * (self.upper[:nw] - self.lower[:nw])
+        mid = 0.5 * (self.upper[:nw] + self.lower[:nw])
+        c = self.center + self.basis @ mid
+        r = np.abs(self.basis) @ half
+        lo, hi = c - r, c + r
+        for k, i in enumerate(self.direct):
+            lo[i], hi[i] = self.lower[nw + k], self.upper[nw + k]
+        for i, v in self.fixed:
+            lo[i] = hi[i] = v
+        return lo, hi
+
+
+def initial_box(center, basis, white, spec, limits, fixed=None):
+    """The first box around ``center`` (12-vector): ``basis`` (12 x len(white)) the scaled
+    whitened directions of the fit over the parameter indices ``white``; ``spec`` the merged
+    prior config (``default_width_sigma``: the half-width in z; ``<name>: [lo, hi]`` for
+    parameters sampled directly); ``limits`` the hard limits of theta."""
+    fixed = dict(fixed or {})
+    w = spec.get("default_width_sigma", 8.0)
+    white = tuple(white)
+    direct = tuple(sorted(PARAMETERS.index(n) for n, v in spec.items()
+                          if isinstance(v, (list, tuple)) and PARAMETERS.index(n) not in fixed))
+    if set(white) & set(direct):
+        raise ValueError("a parameter with explicit bounds cannot also be in the fit's basis")
+    missing = [PARAMETERS[i] for i in range(len(PARAMETERS))
+               if i not in fixed and i not in white and i not in direct]
+    if missing:
+        raise ValueError(f"config key sampler.priors.{missing[0]} (or cases.<case>.priors."
+                         f"{missing[0]}): {missing} are neither fitted nor given explicit "
+                         "bounds [lower, upper]")
+    lo = [-w] * len(white)
+    hi = [w] * len(white)
+    hard_lo, hard_hi = [False] * len(white), [False] * len(white)
+    for i in direct:
+        name = PARAMETERS[i]
+        a, b = spec[name]
+        p_lo, p_hi = limits.get(name, (-np.inf, np.inf))
+        if name in PERIODIC and b - a >= TWO_PI * (1 - 1e-12):
+            a, b, ha, hb = a, a + TWO_PI, True, True
+        else:
+            ha, hb = a <= p_lo, b >= p_hi
+            a, b = max(a, p_lo), min(b, p_hi)
+        lo.append(a), hi.append(b), hard_lo.append(ha), hard_hi.append(hb)
+    lim = tuple((n, float(a), float(b)) for n, (a, b) in limits.items() if n not in PERIODIC)
+    theta0 = np.asarray(center, float).copy()
+    for i, v in fixed.items():
+        theta0[i] = v
+    return Box(theta0, np.asarray(basis, float), white, direct, np.array(lo, float),
+               np.array(hi, float), np.array(hard_lo), np.array(hard_hi),
+               tuple(sorted(fixed.items())), lim)
+
+
+def edge_fractions(x, weights, box, band):
+    """(lower, upper): per sampling coordinate, the posterior mass within band x (box width)
+    of each bound; ``x`` are samples of the coordinates, ``weights`` sum to 1."""
+    width = box.upper - box.lower
+    return weights @ (x - box.lower < band * width), weights @ (box.upper - x < band * width)
+
+
+def touching(box, fractions, share):
+    """[(coordinate, 'lower'|'upper', fraction)] of soft bounds holding more than share."""
+    out = []
+    for k, name in enumerate(box.coordinates):
+        for side, frac, hard in (("lower", fractions[0][k], box.hard_lower[k]),
+                                 ("upper", fractions[1][k], box.hard_upper[k])):
+            if not hard and frac > share:
+                out.append((name, side, float(frac)))
+    return out
+
+
+def widen(box, touched, factor, limits, center):
+    """The box with each touched bound moved ``factor`` times further from the best fit (z = 0,
+    or ``center`` for direct coordinates), clipped to the physical limits (then hard)."""
+    lo, hi = box.lower.copy(), box.upper.copy()
+    hard_lo, hard_hi = box.hard_lower.copy(), box.hard_upper.copy()
+    coords = box.coordinates
+    nw = len(box.white)
+    for name, side, _ in touched:
+        k = coords.index(name)
+        c = 0.0 if k < nw else center[box.direct[k - nw]]
+        p_lo, p_hi = (-np.inf, np.inf) if k < nw or name in PERIODIC else limits.get(
+            name, (-np.inf, np.inf))
+        if side == "lower":
+            lo[k] = c - factor * (c - lo[k])
+            if lo[k] <= p_lo:
+                lo[k], hard_lo[k] = p_lo, True
+        else:
+            hi[k] = c + factor * (hi[k] - c)
+            if hi[k] >= p_hi:
+                hi[k], hard_hi[k] = p_hi, True
+        if k >= nw and name in PERIODIC and hi[k] - lo[k] >= TWO_PI:
+            mid = 0.5 * (hi[k] + lo[k])
+            lo[k], hi[k] = mid - np.pi, mid + np.pi
+            hard_lo[k] = hard_hi[k] = True
+    return replace(box, lower=lo, upper=hi, hard_lower=hard_lo, hard_upper=hard_hi)
+
+
+class Posterior:
+    """Prior transform and ln L over a box's sampling coordinates (picklable)."""
+
+    def __init__(self, like, box):
+        self.like, self.box = like, box
+        self.lo, self.width = box.lower, box.upper - box.lower
+
+    @property
+    def ndim(self):
+        return self.lo.size
 
     def prior_transform(self, u):
-        f = self.free
-        return self.lo[f] + u * (self.hi[f] - self.lo[f])
+        return self.lo + u * self.width
 
     def loglike(self, x):
-        return self.like(self.full(x))
+        theta = self.box.theta(x)[0]
+        if not self.box.inside_limits(theta):
+            return -np.inf
+        return self.like(theta)
 
 
-def run(post, settings, checkpoint, threads=1, seed=0, log=None):
-    """Run (or resume from ``checkpoint``) dynesty's static sampler; returns (results, info).
+def digest(identity):
+    """Hex sha256 of a JSON-serialisable identity (sorted keys, floats exact)."""
+    text = json.dumps(identity, sort_keys=True, default=lambda v: np.asarray(v).tolist())
+    return hashlib.sha256(text.encode()).hexdigest()
 
-    ``settings``: nlive, bound, sample, dlogz (and optional walks, maxcall). The checkpoint
-    file is kept until the caller has written its outputs (then ``os.remove`` it).
+
+def run(post, settings, checkpoint, seed=0, checkpoint_every=60.0, log=None):
+    """Run or resume one dynesty static run; returns (results, info).
+
+    ``checkpoint`` is the file of *this* run (its name carries the run's digest, see
+    ``checkpoint_for``): if it exists the run resumes from it, with the call cap reduced by
+    the calls already made so that it stops where an uninterrupted run would. The caller
+    removes the file once its outputs are written.
     """
     import dynesty
 
     log = log or logging.getLogger(__name__)
-    pool = None
-    if threads > 1:
-        from multiprocessing import get_context
-
-        pool = get_context("fork").Pool(threads)
-    kw = {k: settings[k] for k in ("walks",) if k in settings}
+    kw = {"slices" if settings["sample"] in ("slice", "rslice") else "walks": settings["walks"]} \
+        if "walks" in settings else {}
     t0 = time.perf_counter()
     resumed = os.path.exists(checkpoint)
-    try:
-        if resumed:
-            log.info("resuming from checkpoint %s", checkpoint)
-            sampler = dynesty.NestedSampler.restore(checkpoint, pool=pool)
-        else:
-            sampler = dynesty.NestedSampler(
-                post.loglike, post.prior_transform, post.ndim, nlive=settings["nlive"],
-                bound=settings["bound"], sample=settings["sample"], periodic=post.periodic,
-                rstate=np.random.default_rng(seed), pool=pool,
-                queue_size=threads if pool else None, **kw)
-        sampler.run_nested(dlogz=settings["dlogz"], maxcall=settings.get("maxcall"),
-                           checkpoint_file=checkpoint,
-                           checkpoint_every=settings.get("checkpoint_every", 60),
-                           resume=resumed, print_progress=True,
-                           print_func=_progress_logger(log))
-    finally:
-        if pool is not None:
-            pool.close()
-            pool.join()
+    maxcall = settings.get("maxcall")
+    if resumed:
+        sampler = dynesty.NestedSampler.restore(checkpoint)
+        done = int(np.sum(sampler.saved_run["nc"]))
+        log.info("resuming from checkpoint %s (%d iterations, %d calls done)", checkpoint,
+                 sampler.it - 1, done)
+        if maxcall is not None:
+            maxcall = max(maxcall - done, 0)
+    else:
+        sampler = dynesty.NestedSampler(
+            post.loglike, post.prior_transform, post.ndim, nlive=settings["nlive"],
+            bound=settings["bound"], sample=settings["sample"], periodic=post.box.periodic,
+            rstate=np.random.default_rng(seed), **kw)
+    sampler.run_nested(dlogz=settings["dlogz"], maxcall=maxcall, checkpoint_file=checkpoint,
+                       checkpoint_every=checkpoint_every, resume=resumed, print_progress=True,
+                       print_func=ProgressLog(log, settings["dlogz"], checkpoint_every))
     res = sampler.results
     info = {"wall_time_s": time.perf_counter() - t0, "resumed": resumed,
             "n_likelihood_calls": int(np.sum(res["ncall"]))}
     return res, info
 
 
-def _progress_logger(log, every_s=10.0):
-    """dynesty print_func writing a line to the rule's log at most every ``every_s`` s."""
-    state = {"last": -np.inf}
+class ProgressLog:
+    """dynesty print_func: a line to the rule's log every ``every_s`` seconds with what is
+    left to do, estimated from the recent rate at which dlogz falls, and a line whenever a
+    checkpoint is due."""
 
-    def emit(results, niter, ncall, dlogz=None, **_):
+    def __init__(self, log, dlogz_stop, checkpoint_every, every_s=10.0):
+        self.log, self.stop, self.every = log, dlogz_stop, every_s
+        self.checkpoint_every = checkpoint_every
+        self.t0 = self.last = self.last_ck = time.perf_counter()
+        self.history = []
+
+    def __call__(self, results, niter, ncall, dlogz=None, add_live_it=None, **_):
         now = time.perf_counter()
-        if now - state["last"] >= every_s:
-            state["last"] = now
-            log.info("iteration %d, calls %d, ln L* %.3f, ln Z %.3f, dlogz %.3f (stop < %s)",
-                     niter, ncall, results.loglstar, results.logz, results.delta_logz, dlogz)
+        if add_live_it is not None or now - self.last < self.every:
+            return
+        self.last = now
+        delta = float(results.delta_logz)
+        self.history.append((now, niter, ncall, np.log(max(delta, 1e-300))))
+        rate = ncall / max(now - self.t0, 1e-9)
+        eta = ""
+        if len(self.history) >= 3:  # ln(delta_logz) falls ~linearly in iterations late on
+            (_, i0, c0, l0), (_, i1, c1, l1) = self.history[-3], self.history[-1]
+            slope = (l1 - l0) / max(i1 - i0, 1)
+            if slope < 0 and delta > self.stop:
+                left = (np.log(self.stop) - l1) / slope
+                calls_left = left * (c1 - c0) / max(i1 - i0, 1)
+                eta = (f"; about {left:.0f} iterations, {calls_left:.3g} calls, "
+                       f"{calls_left / rate / 60:.1f} min left")
+        self.log.info("iteration %d, %d calls (%.0f/s), ln L* %.3f, ln Z %.3f, "
+                      "dlogz %.3g (stop at %.3g)%s", niter, ncall, rate, results.loglstar,
+                      results.logz, delta, self.stop, eta)
+        if now - self.last_ck >= self.checkpoint_every:
+            self.last_ck = now
+            self.log.info("checkpoint written (every %.0f s)", self.checkpoint_every)
 
-    return emit
+
+def checkpoint_for(directory, round_index, run_digest, log=None):
+    """This round's checkpoint path; other checkpoints of the round are stale: removed."""
+    os.makedirs(directory, exist_ok=True)
+    path = os.path.join(directory, f"round{round_index}-{run_digest[:20]}.pkl")
+    for other in glob.glob(os.path.join(directory, f"round{round_index}-*.pkl")):
+        if other != path:
+            os.remove(other)
+            if log:
+                log.info("removed stale checkpoint %s (made from other inputs, settings or "
+                         "seed); starting round %d fresh", other, round_index)
+    return path
 
 
-def equal_weight(res, seed=0):
-    """Equal-weight resample of a dynesty run (systematic resampling, seeded)."""
+def weights_of(res):
+    w = np.exp(res["logwt"] - res["logz"][-1])
+    return w / w.sum()
+
+
+def sample_with_edge_test(like, box, center, settings, edge, limits, checkpoint_dir, identity,
+                          seed=0, checkpoint_every=60.0, log=None):
+    """Sample the posterior of ``like`` in ``box``, widening touched soft bounds and sampling
+    again (module docstring). Returns (results, final box, rounds): ``rounds`` lists per round
+    its box, edge fractions, touched bounds, ln Z, calls and wall time."""
+    log = log or logging.getLogger(__name__)
+    rounds = []
+    for k in range(1, edge["max_rounds"] + 1):
+        post = Posterior(like, box)
+        run_id = digest({"identity": identity, "settings": {s: settings[s] for s in SAMPLER_KEYS
+                                                            if s in settings},
+                         "seed": seed, "round": k, "lower": box.lower, "upper": box.upper,
+                         "basis": box.basis, "center": box.center})
+        ck = checkpoint_for(checkpoint_dir, k, run_id, log)
+        for name, a, b in zip(box.coordinates, box.lower, box.upper):
+            log.info("round %d prior %s: [%.12g, %.12g]", k, name, a, b)
+        res, info = run(post, settings, ck, seed, checkpoint_every, log)
+        frac = edge_fractions(res["samples"], weights_of(res), box, edge["band"])
+        touched = touching(box, frac, edge["share"])
+        rounds.append({"box": box, "fractions": frac, "touched": touched, "checkpoint": ck,
+                       "logz": float(res["logz"][-1]), "logzerr": float(res["logzerr"][-1]),
+                       **info})
+        log.info("round %d: ln Z = %.3f +- %.3f, %d calls, %.0f s; bounds holding > %.3g of "
+                 "the mass: %s", k, res["logz"][-1], res["logzerr"][-1],
+                 info["n_likelihood_calls"], info["wall_time_s"], edge["share"],
+                 touched or "none")
+        if not touched or k == edge["max_rounds"]:
+            return res, box, rounds
+        box = widen(box, touched, edge["widen"], limits, center)
+
+
+def weighted_summary(samples, weights, names, truth):
+    """Median, 5% and 95% (dynesty's weighted quantiles of the raw samples) per parameter,
+    and whether truth lies inside [5%, 95%]."""
+    from dynesty.utils import quantile
+
+    out = {}
+    for k, name in enumerate(names):
+        q05, q50, q95 = quantile(samples[:, k], [0.05, 0.5, 0.95], weights=weights)
+        out[name] = {"median": float(q50), "q05": float(q05), "q95": float(q95),
+                     "truth": float(truth[k]), "truth_in_90": bool(q05 <= truth[k] <= q95)}
+    return out
+
+
+def equal_weight(samples, weights, seed=0):
+    """Equal-weight resample of weighted samples (dynesty's systematic resampling, seeded)."""
     from dynesty.utils import resample_equal
 
-    w = np.exp(res["logwt"] - res["logz"][-1])
-    return resample_equal(res["samples"], w / w.sum(), rstate=np.random.default_rng(seed))
+    return resample_equal(samples, weights, rstate=np.random.default_rng(seed))
 
 
-def summary(samples, names, truth):
-    """Median, 5% and 95% quantiles per parameter, and whether truth is inside [5%, 95%]."""
-    q = np.quantile(samples, [0.05, 0.5, 0.95], axis=0)
-    return {n: {"median": float(q[1, k]), "q05": float(q[0, k]), "q95": float(q[2, k]),
-                "truth": float(truth[k]),
-                "truth_in_90": bool(q[0, k] <= truth[k] <= q[2, k])}
-            for k, n in enumerate(names)}
-
-
-def posterior_dataset(res, eq, post, truth, info, settings, extra_attrs):
-    """xarray Dataset of a run: equal-weight and raw weighted samples with units, ln Z."""
+def posterior_dataset(res, box, rounds, truth, best, fisher_sigma, settings, edge, attrs,
+                      seed=0):
+    """xarray Dataset of a posterior: equal-weight and raw weighted samples of the free
+    parameters with units, the box of every round (in the sampling coordinates, with the
+    basis, and its extent in each parameter) with its edge fractions, ln Z, the summary."""
     import xarray as xr
 
-    from .likelihood import UNITS
-
-    units = [UNITS[i] for i in post.free]
-    best = res["samples"][int(np.argmax(res["logl"]))]
-    summ = summary(eq, post.names, truth[post.free])
+    free, names = box.free, box.names
+    w = weights_of(res)
+    theta = box.theta(res["samples"])[:, free]
+    eq = equal_weight(theta, w, seed)
+    summ = weighted_summary(theta, w, names, truth[free])
+    mean = w @ theta
+    sd = np.sqrt(w @ (theta - mean) ** 2)
+    units = [UNITS[i] for i in free]
+    coords = box.coordinates
+    last = rounds[-1]
+    extent = [r["box"].extent() for r in rounds]
+    pu = {"units": "see parameter_units"}
     ds = xr.Dataset(
-        {"samples": (("sample", "parameter"), eq, {"units": "see parameter_units",
-                                                   "long_name": "equal-weight posterior"}),
-         "raw_samples": (("raw", "parameter"), res["samples"], {"units": "see parameter_units"}),
+        {"samples": (("sample", "parameter"), eq, dict(pu, long_name="equal-weight posterior")),
+         "raw_samples": (("raw", "parameter"), theta, pu),
          "raw_logwt": ("raw", res["logwt"], {"units": "1", "long_name": "ln weight"}),
          "raw_logl": ("raw", res["logl"], {"units": "1", "long_name": "ln L"}),
-         "injection": ("parameter", truth[post.free],
-                       {"units": "see parameter_units",
-                        "long_name": "injection with the expected A and n"}),
-         "best_fit": ("parameter", best, {"units": "see parameter_units",
-                                          "long_name": "maximum-likelihood sample"}),
-         "prior_lower": ("parameter", post.lo[post.free], {"units": "see parameter_units"}),
-         "prior_upper": ("parameter", post.hi[post.free], {"units": "see parameter_units"}),
+         "injection": ("parameter", truth[free], dict(pu, long_name=
+                                                      "injection with the expected A and n")),
+         "best_fit": ("parameter", best[free], dict(pu, long_name=
+                                                    "maximum of ln L (fit_{model}.nc)")),
+         "posterior_sd": ("parameter", sd, dict(pu, long_name="weighted standard deviation")),
+         "fisher_sigma": ("parameter", fisher_sigma[free], dict(pu, long_name=
+                          "Fisher 1-sigma at the best fit (NaN: not in the Fisher matrix)")),
+         "prior_lower": ("parameter", extent[-1][0][free], dict(pu, long_name=
+                         "lowest value of the parameter in the final box")),
+         "prior_upper": ("parameter", extent[-1][1][free], dict(pu, long_name=
+                         "highest value of the parameter in the final box")),
+         "box_basis": (("parameter", "z"), box.basis[free], dict(pu, long_name=
+                       "theta = best_fit + box_basis @ z for the whitened coordinates z")),
+         "round_lower": (("round", "coordinate"), np.array([r["box"].lower for r in rounds]),
+                         {"units": "1 (z) or parameter units",
+                          "long_name": "lower bound of each sampling coordinate"}),
+         "round_upper": (("round", "coordinate"), np.array([r["box"].upper for r in rounds]),
+                         {"units": "1 (z) or parameter units"}),
+         "round_hard_lower": (("round", "coordinate"),
+                              np.array([r["box"].hard_lower for r in rounds], np.int8),
+                              {"units": "1", "long_name": "1: bound on a physical limit"}),
+         "round_hard_upper": (("round", "coordinate"),
+                              np.array([r["box"].hard_upper for r in rounds], np.int8),
+                              {"units": "1"}),
+         "round_edge_lower": (("round", "coordinate"), np.array([r["fractions"][0] for r in rounds]),
+                              {"units": "1", "long_name":
+                               "posterior mass within band x width of the lower bound"}),
+         "round_edge_upper": (("round", "coordinate"), np.array([r["fractions"][1] for r in rounds]),
+                              {"units": "1", "long_name":
+                               "posterior mass within band x width of the upper bound"}),
+         "round_extent_lower": (("round", "parameter"), np.array([e[0][free] for e in extent]), pu),
+         "round_extent_upper": (("round", "parameter"), np.array([e[1][free] for e in extent]), pu),
+         "round_logz": ("round", [r["logz"] for r in rounds], {"units": "1"}),
+         "round_calls": ("round", [r["n_likelihood_calls"] for r in rounds], {"units": "1"}),
+         "round_wall_time": ("round", [r["wall_time_s"] for r in rounds], {"units": "s"}),
          "parameter_units": ("parameter", units, {"units": "1"})},
-        coords={"parameter": ("parameter", post.names, {"units": "1"}),
+        coords={"parameter": ("parameter", names, {"units": "1"}),
+                "z": ("z", np.arange(len(box.white)), {"units": "1"}),
+                "coordinate": ("coordinate", coords, {"units": "1"}),
                 "sample": ("sample", np.arange(eq.shape[0]), {"units": "1"}),
-                "raw": ("raw", np.arange(res["samples"].shape[0]), {"units": "1"})})
-    ds.attrs.update({"logz": float(res["logz"][-1]), "logzerr": float(res["logzerr"][-1]),
-                     "logl_max": float(np.max(res["logl"])),
-                     "n_likelihood_calls": info["n_likelihood_calls"],
-                     "wall_time_s": info["wall_time_s"], "resumed": info["resumed"],
-                     "sampler": "dynesty", "sampler_settings": settings,
-                     "fixed_parameters": {PARAMETERS[i]: v for i, v in post.fixed.items()},
-                     "summary": summ,
-                     "vacuum_parameters_in_90": {k: v["truth_in_90"] for k, v in summ.items()
-                                                 if k not in ("A", "n")}})
-    ds.attrs.update(extra_attrs)
+                "raw": ("raw", np.arange(theta.shape[0]), {"units": "1"}),
+                "round": ("round", np.arange(1, len(rounds) + 1), {"units": "1"})},
+        attrs=attrs)
+    ds.attrs.update({
+        "logz": float(res["logz"][-1]), "logzerr": float(res["logzerr"][-1]),
+        "log_prior_volume": box.log_volume, "logl_max": float(np.max(res["logl"])),
+        "n_likelihood_calls": int(sum(r["n_likelihood_calls"] for r in rounds)),
+        "n_likelihood_calls_last_round": int(last["n_likelihood_calls"]),
+        "wall_time_s": float(sum(r["wall_time_s"] for r in rounds)),
+        "resumed": any(r["resumed"] for r in rounds), "rounds": len(rounds),
+        "contained": not last["touched"],
+        "touching": [f"{n} {s} {f:.3f}" for n, s, f in last["touched"]] or "none",
+        "sampler": "dynesty", "sampler_settings": {k: settings[k] for k in SAMPLER_KEYS
+                                                   if k in settings},
+        "edge_test": edge, "seed": seed, "summary": summ,
+        "whitened_parameters": [PARAMETERS[i] for i in box.white],
+        "direct_parameters": [PARAMETERS[i] for i in box.direct],
+        "fixed_parameters": {PARAMETERS[i]: v for i, v in box.fixed},
+        "vacuum_parameters_in_90": {k: v["truth_in_90"] for k, v in summ.items()
+                                    if k not in ("A", "n")}})
     return ds

@@ -38,15 +38,31 @@ class TorqueTableError(ValueError):
 
 
 def read_table(path):
-    """Load a torque table (``.nc`` or ``.csv``) as an xarray Dataset and validate its format."""
+    """Load a torque table (``.nc`` or ``.csv``) as an xarray Dataset and validate its format.
+
+    Every way a file can be unusable (missing, empty, truncated or not netCDF, a CSV cell
+    that is not a number, a broken attribute, NaN) raises one TorqueTableError that names the
+    file and the problem; a missing file raises FileNotFoundError.
+    """
     import xarray as xr
 
     path = Path(path)
+    if not path.exists():
+        raise FileNotFoundError(path)
+    if path.suffix not in (".nc", ".csv"):
+        raise TorqueTableError(f"{path}: unknown extension {path.suffix!r} (allowed: .nc, .csv)")
+    if path.stat().st_size == 0:
+        raise TorqueTableError(f"{path}: the file is empty")
     if path.suffix == ".csv":
         ds = _read_csv(path)
     else:
-        with xr.open_dataset(path) as f:
-            ds = f.load()
+        try:
+            with xr.open_dataset(path, engine="netcdf4") as f:
+                ds = f.load()
+        except (OSError, ValueError, RuntimeError) as err:
+            first = (str(err).splitlines() or [""])[0][:200]
+            raise TorqueTableError(f"{path}: cannot be read as netCDF (truncated or not a "
+                                   f"netCDF file: {type(err).__name__}: {first})") from None
     check_format(ds, path)
     return _normalised(ds)
 
@@ -64,36 +80,82 @@ def _normalised(ds):
 
 
 def _read_csv(path):
+    """A CSV table: ``# key: value`` header lines (``# units.<column>: ...`` give units), a
+    header row with ``radius`` and ``torque_ratio`` (or ``torque_code``), then numbers."""
+    import csv
+
     import xarray as xr
 
-    attrs, units = {}, {}
-    rows = []
-    header = None
-    for line in path.read_text().splitlines():
+    attrs, units, rows, header = {}, {}, [], None
+    with open(path, newline="") as fh:
+        text = fh.read()
+    data_lines = []
+    for number, line in enumerate(text.splitlines(), start=1):
         if line.startswith("#"):
-            key, _, value = line[1:].partition(":")
+            key, sep, value = line[1:].partition(":")
             key, value = key.strip(), value.strip()
+            if not sep or not key:
+                raise TorqueTableError(f"{path}: line {number}: header line {line!r} is not "
+                                       "'# key: value'")
             if key.startswith("units."):
                 units[key[6:]] = value
-            elif key:
+            else:
                 try:
                     attrs[key] = float(value)
                 except ValueError:
                     attrs[key] = value
         elif line.strip():
-            if header is None:
-                header = [h.strip() for h in line.split(",")]
-            else:
-                rows.append([float(v) for v in line.split(",")])
+            data_lines.append((number, line))
+    for (number, _), cells in zip(data_lines, csv.reader(line for _, line in data_lines)):
+        cells = [c.strip() for c in cells]
+        if header is None:
+            header = cells
+            continue
+        if len(cells) != len(header):
+            raise TorqueTableError(f"{path}: line {number}: {len(cells)} values for "
+                                   f"{len(header)} columns {header}")
+        try:
+            rows.append([float(c) for c in cells])
+        except ValueError:
+            bad = next(c for c in cells if not _is_float(c))
+            col = header[cells.index(bad)]
+            raise TorqueTableError(f"{path}: line {number}: value {bad!r} in column {col!r} "
+                                   "is not a number") from None
     if header is None or "radius" not in header or not {"torque_ratio", "torque_code"} & set(header):
-        raise TorqueTableError(f"{path}: CSV needs columns 'radius' and 'torque_ratio' (or 'torque_code')")
-    data = np.array(rows, dtype=float).reshape(-1, len(header))
-    col = {h: data[:, i] for i, h in enumerate(header)}
+        raise TorqueTableError(f"{path}: CSV needs columns 'radius' and 'torque_ratio' "
+                               "(or 'torque_code')")
+    if not rows:
+        raise TorqueTableError(f"{path}: no data rows after the header {header}")
+    col = {h: [r[i] for r in rows] for i, h in enumerate(header)}
     name = "torque_ratio" if "torque_ratio" in col else "torque_code"
-    return xr.Dataset(
-        {name: ("radius", col[name], {"units": units.get(name, "1" if name == "torque_ratio" else "code")})},
-        coords={"radius": ("radius", col["radius"], {"units": units.get("radius", "")})},
-        attrs=attrs)
+    var_attrs = {"units": units[name]} if name in units else {}
+    rad_attrs = {"units": units["radius"]} if "radius" in units else {}
+    return xr.Dataset({name: ("radius", np.array(col[name]), var_attrs)},
+                      coords={"radius": ("radius", np.array(col["radius"]), rad_attrs)},
+                      attrs=attrs)
+
+
+def _is_float(text):
+    try:
+        float(text)
+    except ValueError:
+        return False
+    return True
+
+
+# simulation attributes and the open ranges they must lie in
+SIMULATION_RANGES = {"q": (0.0, 1.0), "alpha": (0.0, 1.0), "Mach": (1.0, 1e4),
+                     "sigma_slope": (-3.0, 3.0)}
+
+
+def _positive_attr(ds, path, key):
+    value = ds.attrs[key]
+    try:
+        value = float(value)
+    except (TypeError, ValueError):
+        raise TorqueTableError(f"{path}: attribute {key} = {value!r} is not a number") from None
+    if not (np.isfinite(value) and value > 0):
+        raise TorqueTableError(f"{path}: attribute {key} = {value!r} (allowed: finite and > 0)")
 
 
 def check_format(ds, path):
@@ -101,28 +163,54 @@ def check_format(ds, path):
     if "radius" not in ds.coords or not ("torque_ratio" in ds or "torque_code" in ds):
         raise TorqueTableError(f"{path}: needs coordinate 'radius' and variable 'torque_ratio' "
                                "(or 'torque_code')")
+    var = "torque_ratio" if "torque_ratio" in ds else "torque_code"
+    if "units" not in ds[var].attrs:
+        allowed = "'1' (a ratio to Type I)" if var == "torque_ratio" else "the code's units"
+        raise TorqueTableError(f"{path}: variable {var!r} has no 'units' attribute "
+                               f"(allowed: {allowed})")
+    if var == "torque_ratio" and str(ds[var].attrs["units"]) != "1":
+        raise TorqueTableError(f"{path}: torque_ratio units {ds[var].attrs['units']!r} "
+                               "(allowed: '1', the torque divided by the Type I torque)")
     required = list(REQUIRED_ATTRS)
-    if "torque_ratio" not in ds:
+    if var == "torque_code":
         required.append("type_I_code_at_r_inner")
     if ds["radius"].attrs.get("units") == "code":
         required.append("r_inner_code")
     missing = [k for k in required if k not in ds.attrs]
     if missing:
         raise TorqueTableError(f"{path}: missing attributes {missing}")
+    for key, (lo, hi) in SIMULATION_RANGES.items():
+        try:
+            value = float(ds.attrs[key])
+        except (TypeError, ValueError):
+            raise TorqueTableError(f"{path}: attribute {key} = {ds.attrs[key]!r} is not a "
+                                   "number") from None
+        if not (np.isfinite(value) and lo < value < hi):
+            raise TorqueTableError(f"{path}: attribute {key} = {value!r} (allowed: "
+                                   f"{lo} < {key} < {hi})")
+    for key in ("r_inner_code", "type_I_code_at_r_inner"):
+        if key in required:
+            _positive_attr(ds, path, key)
     if ds.attrs["source"] not in SOURCES:
         raise TorqueTableError(f"{path}: attribute source = {ds.attrs['source']!r}, allowed {SOURCES}")
     unit = ds["radius"].attrs.get("units")
     if unit not in RADIUS_UNITS:
         raise TorqueTableError(f"{path}: radius units {unit!r}, allowed {RADIUS_UNITS}")
-    if unit == "M1" and "torque_ratio" not in ds:
+    if unit == "M1" and var == "torque_code":
         raise TorqueTableError(f"{path}: raw 'torque_code' needs simulation radii (units r_inner "
                                "or code) to scale the Type I normalisation; give 'torque_ratio'")
-    r = ds["radius"].values
-    y = (ds["torque_ratio"] if "torque_ratio" in ds else ds["torque_code"]).values
+    r = np.asarray(ds["radius"].values, float)
+    y = np.asarray(ds[var].values, float)
+    if r.ndim != 1 or y.shape != r.shape:
+        raise TorqueTableError(f"{path}: {var} must be one value per radius")
     if r.size < 4:
-        raise TorqueTableError(f"{path}: only {r.size} radii")
+        raise TorqueTableError(f"{path}: only {r.size} radii (allowed: at least 4)")
     if not (np.all(np.isfinite(r)) and np.all(np.isfinite(y))):
-        raise TorqueTableError(f"{path}: NaN or infinite values in radius or torque_ratio")
+        i = int(np.argmax(~(np.isfinite(r) & np.isfinite(y))))
+        raise TorqueTableError(f"{path}: NaN or infinite values in radius or {var} "
+                               f"(first at index {i})")
+    if r[0] <= 0:
+        raise TorqueTableError(f"{path}: radius starts at {r[0]} (allowed: > 0)")
     if np.any(np.diff(r) <= 0):
         i = int(np.argmax(np.diff(r) <= 0))
         raise TorqueTableError(f"{path}: radius is not strictly increasing (at index {i + 1})")
@@ -179,6 +267,12 @@ def preprocess(ds, path, case, flux, n_grid=None, margin=1.0):
     # the paper's average over the simulated range (trapezoidal, uniform weight in radius)
     mean_ratio = float(np.trapezoid(ratio_tab, r_tab) / (r_tab[-1] - r_tab[0]))
     (A_fit, n_fit), (dA_fit, dn_fit) = fit_power_law(r, ldot_env, q)
+    ratio_gw = np.abs(ldot_env / ldot_gw)
+    if not np.all(ratio_gw < 1.0):
+        worst = int(np.argmax(ratio_gw))
+        raise TorqueTableError(f"{path}: the disk torque reaches {ratio_gw[worst]:.3g} times the "
+                               f"GW torque at r = {r[worst]:.4f} M1 for this case (allowed: "
+                               "below the GW torque, the regime of the paper and the template)")
     k = np.fft.rfftfreq(r.size, d=r[1] - r[0])
     fft_abs = np.abs(np.fft.rfft(ratio)) / r.size
     per_m2 = "1 (per unit M2, G = c = M1 = 1)"

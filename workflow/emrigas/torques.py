@@ -181,6 +181,18 @@ def torque_from_case(case, torque_table=None):
                              label=f"table {tq['table']} ({torque_table.attrs['source']})")
 
 
+def torque_table_case(cases, name):
+    """The case whose preprocessed torque table (``results/torques/<case>.nc``) the injection
+    of case ``name`` needs: itself for ``source: table``, the ``matched_to`` case for a power
+    law with ``A: expected``, else None. The DAG and the command line both ask this."""
+    tq = cases[name]["torque"]
+    if tq["source"] == "table":
+        return name
+    if tq["source"] == "power_law" and tq.get("A") == "expected":
+        return tq["matched_to"]
+    return None
+
+
 def injection_torque(case, torque_files):
     """The injection's TorqueModel from a case config and the rule's preprocessed torque files
     (``results/torques/<case>.nc``; empty when the torque is analytic)."""

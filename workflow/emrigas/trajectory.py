@@ -42,20 +42,54 @@ STATUS_MAX_STEPS = 2
 
 
 @njit(cache=True)
-def rhs(r, a, q, fk, ty, cx, k, r_max, pre, work, tk, tp, tb, tc):
-    """(dr/dt, dPhi_phi/dt) of the inspiral at radius r [M1]; flux from ``flux_at_spin``."""
+def torques_at(r, a, q, fk, ty, cx, k, r_max, pre, work, tk, tp, tb, tc):
+    """(Ldot_GW, Ldot_env, Omega) per unit M2 at radius r [M1]; flux from ``flux_at_spin``."""
     om = omega_phi(a, r)
     ldot_gw = -q * edot_at_spin(a, r, fk, ty, cx, k, r_max, pre, work) / om
-    return (ldot_gw + ldot_env(a, r, q, tk, tp, tb, tc)) / dL_dr(a, r), om
+    return ldot_gw, ldot_env(a, r, q, tk, tp, tb, tc), om
+
+
+@njit(cache=True)
+def rhs(r, a, q, fk, ty, cx, k, r_max, pre, work, tk, tp, tb, tc):
+    """(dr/dt, dPhi_phi/dt) of the inspiral at radius r [M1] (the equations above)."""
+    gw, env, om = torques_at(r, a, q, fk, ty, cx, k, r_max, pre, work, tk, tp, tb, tc)
+    return (gw + env) / dL_dr(a, r), om
 
 
 @njit(cache=True)
 def _dense(F, y_old, x, comp):
+    """DOP853's 7th-order dense output of component ``comp`` at fraction x of a step."""
     y = 0.0
     for i in range(F.shape[0]):
         y += F[F.shape[0] - 1 - i, comp]
         y *= x if i % 2 == 0 else 1.0 - x
     return y + y_old[comp]
+
+
+@njit(cache=True)
+def _dense_coef(coef, x):
+    """``_dense`` of one component from its stored coefficients (y_old, F_0..F_6): the same
+    arithmetic, so a stored inspiral evaluates bit for bit as the integrator did."""
+    y = 0.0
+    n = coef.size - 1
+    for i in range(n):
+        y += coef[n - i]
+        y *= x if i % 2 == 0 else 1.0 - x
+    return y + coef[0]
+
+
+@njit(cache=True)
+def _dense_coef_slope(coef, x):
+    """d/dx of ``_dense_coef`` (forward-mode through the same nested product)."""
+    y, dy = 0.0, 0.0
+    n = coef.size - 1
+    for i in range(n):
+        y += coef[n - i]
+        if i % 2 == 0:
+            y, dy = y * x, dy * x + y
+        else:
+            y, dy = y * (1.0 - x), dy * (1.0 - x) - y
+    return dy
 
 
 @njit(cache=True)
@@ -75,11 +109,17 @@ def _integrate(r0, phi0, t_max, r_stop, rtol, atol_r, atol_phi, max_steps, t_out
     work = np.empty(3 * (k + 1))
     K[0, 0], K[0, 1] = rhs(y[0], a, q, fk, ty, cx, k, r_max, pre, work, tk, tp, tb, tc)
     h = min(1e-3 * abs(r0 / K[0, 0]), 0.1 * t_max)
+    if not (np.isfinite(h) and h > 0.0):  # undefined right-hand side at r0
+        return (r_out, p_out, 0.0, r0, phi0, STATUS_MAX_STEPS, 0, np.empty(0), np.empty(0),
+                np.empty((0, 2, 8)))
     j = 0
     while j < n_out and t_out[j] <= t:
         r_out[j], p_out[j] = y[0], y[1]
         j += 1
     status = STATUS_MAX_STEPS
+    seg_t = np.empty(256)
+    seg_h = np.empty(256)
+    seg_c = np.empty((256, 2, 8))  # per step and component: y_old, F_0 .. F_6
     n_steps = 0
     n_tries = 0  # accepted plus rejected steps: bounds the loop even if every step fails
     t_end = t
@@ -119,23 +159,30 @@ def _integrate(r0, phi0, t_max, r_stop, rtol, atol_r, atol_phi, max_steps, t_out
         n_steps += 1
         t_new = t + h
         crossed = y_new[0] <= r_stop
-        need_dense = crossed or (j < n_out and t_out[j] <= t_new)
-        if need_dense:
-            for s in range(_NS + 1, 16):
-                ys[:] = y
-                for m in range(s):
-                    ys += h * _A[s, m] * K[m]
-                K[s, 0], K[s, 1] = rhs(ys[0], a, q, fk, ty, cx, k, r_max, pre, work, tk, tp, tb, tc)
-            for comp in range(2):
-                dy = y_new[comp] - y[comp]
-                F[0, comp] = dy
-                F[1, comp] = h * K[0, comp] - dy
-                F[2, comp] = 2.0 * dy - h * (K[_NS, comp] + K[0, comp])
-                for p in range(4):
-                    acc = 0.0
-                    for m in range(16):
-                        acc += _D[p, m] * K[m, comp]
-                    F[3 + p, comp] = h * acc
+        # every step keeps its dense output: the stored inspiral is evaluated from it
+        for s in range(_NS + 1, 16):
+            ys[:] = y
+            for m in range(s):
+                ys += h * _A[s, m] * K[m]
+            K[s, 0], K[s, 1] = rhs(ys[0], a, q, fk, ty, cx, k, r_max, pre, work, tk, tp, tb, tc)
+        for comp in range(2):
+            dy = y_new[comp] - y[comp]
+            F[0, comp] = dy
+            F[1, comp] = h * K[0, comp] - dy
+            F[2, comp] = 2.0 * dy - h * (K[_NS, comp] + K[0, comp])
+            for p in range(4):
+                acc = 0.0
+                for m in range(16):
+                    acc += _D[p, m] * K[m, comp]
+                F[3 + p, comp] = h * acc
+        if n_steps > seg_t.size:
+            seg_t = np.concatenate((seg_t, np.empty(seg_t.size)))
+            seg_h = np.concatenate((seg_h, np.empty(seg_h.size)))
+            seg_c = np.concatenate((seg_c, np.empty(seg_c.shape)))
+        seg_t[n_steps - 1], seg_h[n_steps - 1] = t, h
+        for comp in range(2):
+            seg_c[n_steps - 1, comp, 0] = y[comp]
+            seg_c[n_steps - 1, comp, 1:] = F[:, comp]
         theta_end = 1.0
         if crossed:
             lo, hi = 0.0, 1.0
@@ -167,7 +214,71 @@ def _integrate(r0, phi0, t_max, r_stop, rtol, atol_r, atol_phi, max_steps, t_out
             status = STATUS_T_OBS
             break
         h *= min(10.0, 0.9 * err**-0.125) if err > 0.0 else 10.0
-    return r_out, p_out, t_end, y[0], y[1], status, n_steps
+    return (r_out, p_out, t_end, y[0], y[1], status, n_steps, seg_t[:n_steps].copy(),
+            seg_h[:n_steps].copy(), seg_c[:n_steps].copy())
+
+
+@njit(cache=True)
+def _evaluate_dense(seg_t, seg_h, seg_c, t_end, t_out, slope):
+    """r, Phi_phi (or with ``slope`` their time derivatives) at times t_out [M1] from stored
+    steps; NaN after t_end. Step i serves (t_i, t_i + h_i], as in the integrator."""
+    r = np.full(t_out.size, np.nan)
+    p = np.full(t_out.size, np.nan)
+    for j in range(t_out.size):
+        t = t_out[j]
+        if not (0.0 <= t <= t_end):
+            continue
+        i = max(np.searchsorted(seg_t, t, side="left") - 1, 0)
+        x = (t - seg_t[i]) / seg_h[i]
+        if slope:
+            r[j] = _dense_coef_slope(seg_c[i, 0], x) / seg_h[i]
+            p[j] = _dense_coef_slope(seg_c[i, 1], x) / seg_h[i]
+        else:
+            r[j] = _dense_coef(seg_c[i, 0], x)
+            p[j] = _dense_coef(seg_c[i, 1], x)
+    return r, p
+
+
+@dataclass(frozen=True)
+class DenseInspiral:
+    """The integrator's steps with their 7th-order dense output: r(t) and Phi_phi(t) anywhere
+    on [0, t_end] to the integrator's own accuracy (what the trajectory file stores).
+
+    Times of the steps are in units of M1 (G M1 / c^3 = ``m1_msun`` MTSUN_SI seconds)."""
+
+    m1_msun: float
+    seg_t: np.ndarray  # step start times [M1]
+    seg_h: np.ndarray  # step lengths [M1]
+    seg_c: np.ndarray  # (step, component r | Phi_phi, 8): y_old, F_0 .. F_6
+    t_end: float  # [M1]
+
+    @property
+    def m1_s(self):
+        return self.m1_msun * MTSUN_SI
+
+    @property
+    def t_end_s(self):
+        return self.t_end * self.m1_s
+
+    def _times(self, t_s):
+        return np.ascontiguousarray(np.atleast_1d(np.asarray(t_s, float)) / self.m1_s)
+
+    def __call__(self, t_s):
+        """(r [M1], Phi_phi [rad]) at times t_s [s]; NaN after t_end."""
+        return _evaluate_dense(self.seg_t, self.seg_h, self.seg_c, self.t_end,
+                               self._times(t_s), False)
+
+    def end(self):
+        """(r [M1], Phi_phi [rad]) where the integration stopped."""
+        r, p = _evaluate_dense(self.seg_t, self.seg_h, self.seg_c, self.t_end,
+                               np.array([self.t_end]), False)
+        return float(r[0]), float(p[0])
+
+    def rates(self, t_s):
+        """(dr/dt [M1 per s], dPhi_phi/dt [rad/s]) at times t_s [s]."""
+        dr, dp = _evaluate_dense(self.seg_t, self.seg_h, self.seg_c, self.t_end,
+                                 self._times(t_s), True)
+        return dr / self.m1_s, dp / self.m1_s
 
 
 @dataclass(frozen=True)
@@ -183,6 +294,7 @@ class Inspiral:
     plunged: bool  # True if it stopped at r_stop (just outside the ISCO), not at T_obs
     r_stop: float
     n_steps: int
+    dense: DenseInspiral = None
 
 
 def integrate_inspiral(m1_msun, q, a, r0, phi0, t_obs_s, flux, torque, t_out_s=None,
@@ -202,32 +314,62 @@ def integrate_inspiral(m1_msun, q, a, r0, phi0, t_obs_s, flux, torque, t_out_s=N
     t_out_s : array, optional  increasing output times [s] (default: none, endpoints only)
     rtol, atol_r, atol_phi     local error tolerances of the DOP853 controller
     stop_offset : float        stop at r = r_isco(a) + stop_offset [M1]
+
+    Raises ValueError for a non-finite input and RuntimeError if the result is not finite.
     """
+    inputs = dict(m1_msun=m1_msun, q=q, a=a, r0=r0, phi0=phi0, t_obs_s=t_obs_s, rtol=rtol,
+                  atol_r=atol_r, atol_phi=atol_phi, stop_offset=stop_offset)
+    bad = {k: v for k, v in inputs.items() if not np.isfinite(v)}
+    if bad or not np.all(np.isfinite(torque.params[:2])):
+        raise ValueError(f"non-finite inspiral input(s): {bad or {'torque': torque.label}}")
+    if not (m1_msun > 0 and 0 < q < 1 and 0 <= a < 1 and t_obs_s > 0):
+        raise ValueError(f"unphysical inspiral input: M1 = {m1_msun}, q = {q}, a = {a}, "
+                         f"T_obs = {t_obs_s} s")
     m_s = m1_msun * MTSUN_SI
     t_out = np.zeros(0) if t_out_s is None else np.ascontiguousarray(t_out_s, float) / m_s
     r_stop = r_isco(a) + stop_offset
     if not r0 > r_stop:
         raise ValueError(f"r0 = {r0} must exceed r_isco + stop_offset = {r_stop}")
-    r_out, p_out, t_end, r_end, p_end, status, n_steps = _integrate(
+    (r_out, p_out, t_end, r_end, p_end, status, n_steps, seg_t, seg_h, seg_c) = _integrate(
         float(r0), float(phi0), float(t_obs_s) / m_s, r_stop, rtol, atol_r, atol_phi,
         max_steps, t_out, float(a), float(q), *flux.args, *torque.args)
     if status == STATUS_MAX_STEPS:
         raise RuntimeError(f"inspiral not finished after {max_steps} steps (t = {t_end * m_s} s)")
+    covered = t_out <= t_end
+    if not (np.isfinite(t_end) and np.isfinite(r_end) and np.isfinite(p_end)
+            and np.all(np.isfinite(r_out[covered])) and np.all(np.isfinite(p_out[covered]))
+            and np.all(np.isfinite(seg_c))):
+        raise RuntimeError(f"the inspiral produced non-finite values (t_end = {t_end * m_s} s, "
+                           f"r_end = {r_end}, Phi_end = {p_end})")
+    dense = DenseInspiral(float(m1_msun), seg_t, seg_h, seg_c, float(t_end))
     return Inspiral(t_out * m_s, r_out, p_out, t_end * m_s, r_end, p_end,
-                    status == STATUS_ISCO, r_stop, n_steps)
+                    status == STATUS_ISCO, r_stop, n_steps, dense)
 
 
 def inspiral_dataset(ins, case, flux, torque):
-    """xarray Dataset of an inspiral: t [s], r [M1], Phi_phi [rad] and its physical inputs."""
+    """xarray Dataset of an inspiral: r [M1] and Phi_phi [rad] on the output grid t [s] for
+    reading, and the integrator's steps with their dense-output coefficients, from which
+    ``dense_from_dataset`` evaluates the inspiral anywhere as the integrator did."""
     import xarray as xr
 
     ok = np.isfinite(ins.r)
+    d = ins.dense
     ds = xr.Dataset(
         {
             "r": ("t", ins.r[ok], {"units": "M1", "long_name": "Boyer-Lindquist radius r / M1"}),
             "Phi_phi": ("t", ins.phi_phi[ok], {"units": "rad", "long_name": "azimuthal phase"}),
+            "step_t0": ("step", d.seg_t, {"units": "M1", "long_name":
+                                          "start time of each integrator step, G M1 / c^3"}),
+            "step_h": ("step", d.seg_h, {"units": "M1", "long_name": "length of each step"}),
+            "dense_r": (("step", "coefficient"), d.seg_c[:, 0],
+                        {"units": "M1", "long_name": "DOP853 dense output of r: y_old, F_0..F_6"}),
+            "dense_Phi_phi": (("step", "coefficient"), d.seg_c[:, 1],
+                              {"units": "rad", "long_name":
+                               "DOP853 dense output of Phi_phi: y_old, F_0..F_6"}),
         },
-        coords={"t": ("t", ins.t_s[ok], {"units": "s", "long_name": "time since r = r0"})},
+        coords={"t": ("t", ins.t_s[ok], {"units": "s", "long_name": "time since r = r0"}),
+                "step": ("step", np.arange(d.seg_t.size), {"units": "1"}),
+                "coefficient": ("coefficient", np.arange(8), {"units": "1"})},
     )
     ds.attrs.update({k: v for k, v in case.items() if k != "torque"})
     ds.attrs.update({
@@ -237,14 +379,27 @@ def inspiral_dataset(ins, case, flux, torque):
         "torque_config": case["torque"],
         "flux_model": flux.source,
         "t_end_s": ins.t_end_s,
+        "t_end_M1": d.t_end,
+        "m1_msun": d.m1_msun,
         "r_end": ins.r_end,
         "Phi_phi_end": ins.phi_end,
         "plunged": ins.plunged,
         "r_stop": ins.r_stop,
         "t_end_over_T_obs": ins.t_end_s / (case["T_obs"] * YRSID_SI),
         "n_steps": ins.n_steps,
+        "dense_output": "r(t), Phi_phi(t) = trajectory.DenseInspiral: step i serves "
+                        "(step_t0_i, step_t0_i + step_h_i] with x = (t - step_t0_i) / step_h_i",
     })
     return ds
+
+
+def dense_from_dataset(ds):
+    """The ``DenseInspiral`` stored in a trajectory Dataset (``inspiral_dataset``)."""
+    coef = np.ascontiguousarray(np.stack([ds["dense_r"].values, ds["dense_Phi_phi"].values],
+                                         axis=1))
+    return DenseInspiral(float(ds.attrs["m1_msun"]), np.ascontiguousarray(ds["step_t0"].values),
+                         np.ascontiguousarray(ds["step_h"].values), coef,
+                         float(ds.attrs["t_end_M1"]))
 
 
 def run_case(case, flux, torque, traj_cfg, output_dt_s=None, until_plunge=False):

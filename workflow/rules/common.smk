@@ -1,13 +1,16 @@
-# Config validation (before any job), wildcard constraints, input functions and targets.
-import os
+# Config validation (before any job), wildcard constraints, what each rule reads of the config
+# (emrigas.dag), input functions and targets.
 import re
 
 from snakemake.utils import validate
 
 from emrigas.config import validate_config
+from emrigas.dag import DISK_KEYS, INSPIRAL_KEYS, SKY_KEYS, case_keys, package_code, select
+from emrigas.fisher import MODELS
+from emrigas.torques import torque_table_case
 
-# Our validator first: its messages name the key and the allowed range; snakemake's then fills
-# the schema defaults into `config`.
+# Our validator first: its messages name the key and the allowed range, and it checks what a
+# schema cannot (NaN, cross-key limits, torque tables); snakemake's then fills the defaults.
 validate_config(config, "config/schemas/config.schema.yaml")
 validate(config, "../../config/schemas/config.schema.yaml")
 
@@ -20,7 +23,7 @@ SURROGATE_CASES = [
     for c in TABLE_CASES
     if "surrogate" in config["torque_tables"][config["cases"][c]["torque"]["table"]]
 ]
-# paper Fig. 5: a table case and the power law matched to its A_expected, overlaid
+# paper Fig. 4: a table case and the power law matched to its A_expected, overlaid
 OVERLAY = next(
     (
         [config["cases"][c]["torque"]["matched_to"], c]
@@ -29,11 +32,45 @@ OVERLAY = next(
     ),
     [],
 )
+DISK_CASES = config.get("disk", {}).get("cases", [])
+DISK_MODELS = ["constant_mach", "constant_opacity"]
 
 
 wildcard_constraints:
     case="|".join(map(re.escape, CASES)),
     table="|".join(map(re.escape, TABLES)) or "NO_TABLES",
+    model="|".join(MODELS),
+
+
+# --- what each rule reads of the config --------------------------------------------------
+FLUX = select(config["flux"], ["model", "table"])
+TOLERANCES = select(config["trajectory"], ["rtol", "atol_r", "atol_phi", "stop_offset"])
+TRAJECTORY = select(config["trajectory"], ["rtol", "atol_r", "atol_phi", "stop_offset", "output_dt_s"])
+NOISE = select(config["waveform"], ["noise_curve", "confusion", "taper", "dt_s"])
+SAMPLER = select(config["sampler"], ["nlive", "bound", "sample", "dlogz", "seed", "walks", "maxcall"])
+EDGE = config["sampler"]["edge"]
+
+
+def case_params(*groups):
+    """params function: the case's values for the given key groups (emrigas.dag)."""
+    return lambda wc: case_keys(config["cases"][wc.case], *groups)
+
+
+def merged_priors(case):
+    """The case's prior spec: sampler.priors overridden by cases.<case>.priors."""
+    spec = dict(config["sampler"].get("priors", {}))
+    spec.update(config["cases"][case].get("priors", {}))
+    return dict(sorted(spec.items()))
+
+
+def explicit_priors(case):
+    """Parameters with explicit [lower, upper] bounds (left out of the fit and Fisher)."""
+    return sorted(k for k, v in merged_priors(case).items() if isinstance(v, list))
+
+
+def code(script):
+    """The emrigas modules a rule script runs: inputs, so that editing one reruns the rule."""
+    return package_code(f"workflow/scripts/{script}")
 
 
 def flux_table_input(wildcards=None):
@@ -49,14 +86,9 @@ def torque_table_input(wildcards):
 
 
 def torque_input(wildcards):
-    """Preprocessed torques an injection needs: its own table, or the case whose A_expected
-    a power law with `A: expected` takes."""
-    tq = config["cases"][wildcards.case]["torque"]
-    if tq["source"] == "table":
-        return [f"results/torques/{wildcards.case}.nc"]
-    if tq.get("A") == "expected":
-        return [f"results/torques/{tq['matched_to']}.nc"]
-    return []
+    """The preprocessed torque an injection needs (emrigas.torques.torque_table_case)."""
+    other = torque_table_case(config["cases"], wildcards.case)
+    return [f"results/torques/{other}.nc"] if other else []
 
 
 def paper_figures():
@@ -70,24 +102,21 @@ def paper_figures():
     )
     if OVERLAY:
         figs.append("results/paper/figures/corner_overlay.pdf")
-    figs += [
-        f"results/paper/figures/disk_{c}.pdf"
-        for c in config.get("disk", {}).get("cases", [])
-        if c in CASES
-    ]
+    figs += [f"results/paper/figures/disk_{c}.pdf" for c in DISK_CASES]
     return figs
 
 
+CHECKS = [
+    "results/checks/vacuum_plunge.csv",
+    "results/checks/distances.csv",
+    "results/checks/likelihood_accuracy.csv",
+    "results/checks/inference.csv",
+]
+
+
 def final_targets():
-    targets = expand("results/{case}/injection/trajectory.nc", case=CASES)
-    targets += ["results/checks/vacuum_plunge.csv", "results/checks/distances.csv"]
-    targets += expand("results/{case}/fisher.nc", case=CASES)
-    targets.append("results/checks/likelihood_accuracy.csv")
-    targets.append("results/checks/inference.csv")
-    targets.append("results/paper/figures/residuals.pdf")
-    targets.append("results/paper/claims.md")
+    targets = expand("results/{case}/injection/waveform.nc", case=CASES)
+    targets += CHECKS
     targets += paper_figures()
-    targets.append("results/paper/index.md")
-    if TABLE_CASES:
-        targets.append("results/paper/figures/torques.pdf")
+    targets += ["results/paper/claims.md", "results/paper/table1.tex", "results/paper/index.md"]
     return targets

@@ -1,51 +1,26 @@
-# Disk-model inversion of the (A, n) posteriors (paper Sec. V, Fig. 7).
+# Disk-model inversion of the (A, n) posteriors (paper Sec. V, Fig. 6).
 
 
 rule disk_inversion:
     input:
-        posterior="results/{case}/posterior.nc",
+        posterior="results/{case}/posterior_torque.nc",
+        code=code("disk_inversion.py"),
     output:
-        disk="results/{case}/disk_{model}.nc",
+        disk="results/{case}/disk_{disk_model}.nc",
     wildcard_constraints:
-        model="constant_mach|constant_opacity",
+        disk_model="|".join(DISK_MODELS),
     params:
-        case=lambda wc: config["cases"][wc.case],
-        disk=config.get("disk", {}),
+        case=case_params(("M1", "alpha", "Sigma0")),
+        disk=select(config.get("disk", {}), ["log10_alpha", "log10_f_Edd"]),
     threads: 1
     resources:
         runtime=5,
         mem_mb=2000,
     log:
-        "logs/disk_inversion/{case}_{model}.log",
+        "logs/disk_inversion/{case}_{disk_model}.log",
     benchmark:
-        "benchmarks/rules/disk_inversion/{case}_{model}.tsv"
+        "benchmarks/rules/disk_inversion/{case}_{disk_model}.tsv"
     conda:
         "../envs/emrigas.yaml"
     script:
         "../scripts/disk_inversion.py"
-
-
-rule plot_disk:
-    input:
-        disks=expand(
-            "results/{{case}}/disk_{model}.nc", model=["constant_mach", "constant_opacity"]
-        ),
-    output:
-        pdf="results/paper/figures/disk_{case}.pdf",
-        png=report(
-            "results/paper/figures/disk_{case}.png",
-            caption="../report/disk.rst",
-            category="Disk inversion",
-        ),
-    threads: 1
-    resources:
-        runtime=5,
-        mem_mb=1000,
-    log:
-        "logs/plot_disk/{case}.log",
-    benchmark:
-        "benchmarks/rules/plot_disk/{case}.tsv"
-    conda:
-        "../envs/emrigas.yaml"
-    script:
-        "../scripts/plot_disk.py"

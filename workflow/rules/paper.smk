@@ -1,14 +1,54 @@
-# The regenerated paper bundle: Table I, the index page.
+# The regenerated paper bundle: the claims next to their regenerated values, Table I, the
+# index page.
+
+
+rule claims:
+    input:
+        claims="resources/paper/claims.yaml",
+        distances="results/checks/distances.csv",
+        plunge="results/checks/vacuum_plunge.csv",
+        inference="results/checks/inference.csv",
+        torques=expand("results/torques/{case}.nc", case=TABLE_CASES),
+        posteriors=expand("results/{case}/posterior_torque.nc", case=CASES),
+        residuals=expand("results/{case}/residual.nc", case=CASES),
+        disks=expand("results/{case}/disk_{model}.nc", case=DISK_CASES, model=DISK_MODELS),
+        code=code("write_claims.py"),
+    output:
+        claims="results/paper/claims.md",
+    params:
+        cases=CASES,
+        table_cases=TABLE_CASES,
+        disk_cases=DISK_CASES,
+        surrogate=SURROGATE_CASES,
+    threads: 1
+    resources:
+        runtime=5,
+        mem_mb=1000,
+    log:
+        "logs/claims/claims.log",
+    benchmark:
+        "benchmarks/rules/claims/claims.tsv"
+    conda:
+        "../envs/emrigas.yaml"
+    script:
+        "../scripts/write_claims.py"
 
 
 rule table1:
     input:
         distances="results/checks/distances.csv",
+        code=code("write_table1.py"),
     output:
         table="results/paper/table1.tex",
     params:
         cases=CASES,
-        config_cases=config["cases"],
+        config_cases={
+            c: select(config["cases"][c], ["M1", "q", "a", "r0", "phi_S", "theta_S", "phi_K",
+                                            "theta_K", "Phi0", "Sigma0", "alpha", "T_obs",
+                                            "Mach", "snr"])
+            for c in CASES
+        },
+        surrogate=SURROGATE_CASES,
     threads: 1
     resources:
         runtime=5,
@@ -28,12 +68,8 @@ rule paper_index:
         table="results/paper/table1.tex",
         claims="results/paper/claims.md",
         figures=paper_figures(),
-        checks=[
-            "results/checks/distances.csv",
-            "results/checks/vacuum_plunge.csv",
-            "results/checks/likelihood_accuracy.csv",
-            "results/checks/inference.csv",
-        ],
+        checks=CHECKS,
+        code=code("write_index.py"),
     output:
         index="results/paper/index.md",
     params:

@@ -1,8 +1,10 @@
-# Torque tables: SURROGATE series (until real ones are supplied), their mapping onto each
-# case's Kerr inspiral, and the paper's torque figure (Fig. 2).
+# Torque tables: SURROGATE series (until real ones are supplied) and their mapping onto each
+# case's Kerr inspiral.
 
 
 rule surrogate_torque_table:
+    input:
+        code=code("generate_surrogate_torque.py"),
     output:
         table="results/torques/tables/{table}.nc",
     params:
@@ -26,11 +28,12 @@ rule preprocess_torques:
     input:
         table=torque_table_input,
         flux_table=flux_table_input,
+        code=code("preprocess_torques.py"),
     output:
         torques="results/torques/{case}.nc",
     params:
-        case=lambda wc: config["cases"][wc.case],
-        flux=config["flux"],
+        case=case_params(("M1", "q", "a", "r0", "Sigma0", "Mach", "torque")),
+        flux=FLUX,
         margin=config["trajectory"]["torque_margin"],
     threads: 1
     resources:
@@ -44,29 +47,3 @@ rule preprocess_torques:
         "../envs/emrigas.yaml"
     script:
         "../scripts/preprocess_torques.py"
-
-
-rule plot_torques:
-    input:
-        torques=expand("results/torques/{case}.nc", case=TABLE_CASES),
-    output:
-        pdf="results/paper/figures/torques.pdf",
-        png=report(
-            "results/paper/figures/torques.png",
-            caption="../report/torques.rst",
-            category="Torques",
-        ),
-    params:
-        cases=TABLE_CASES,
-    threads: 1
-    resources:
-        runtime=5,
-        mem_mb=2000,
-    log:
-        "logs/plot_torques/plot_torques.log",
-    benchmark:
-        "benchmarks/rules/plot_torques/plot_torques.tsv"
-    conda:
-        "../envs/emrigas.yaml"
-    script:
-        "../scripts/plot_torques.py"

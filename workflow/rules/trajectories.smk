@@ -1,16 +1,18 @@
-# Injection and vacuum inspirals r(t), Phi_phi(t) per case.
+# Injection and vacuum inspirals r(t), Phi_phi(t) per case, each stored with the integrator's
+# dense output so that every later stage evaluates the same inspiral.
 
 
 rule injection_trajectory:
     input:
         flux_table=flux_table_input,
         torques=torque_input,
+        code=code("compute_trajectory.py"),
     output:
         trajectory="results/{case}/injection/trajectory.nc",
     params:
-        case=lambda wc: config["cases"][wc.case],
-        flux=config["flux"],
-        trajectory=config["trajectory"],
+        case=case_params(INSPIRAL_KEYS),
+        flux=FLUX,
+        trajectory=TRAJECTORY,
         vacuum=False,
     threads: 1
     resources:
@@ -29,12 +31,14 @@ rule injection_trajectory:
 rule vacuum_trajectory:
     input:
         flux_table=flux_table_input,
+        code=code("compute_trajectory.py"),
     output:
         trajectory="results/{case}/vacuum/trajectory.nc",
     params:
-        case=lambda wc: config["cases"][wc.case],
-        flux=config["flux"],
-        trajectory=config["trajectory"],
+        case=lambda wc: dict(case_keys(config["cases"][wc.case], INSPIRAL_KEYS[:-1]),
+                             torque={"source": "none"}),
+        flux=FLUX,
+        trajectory=TRAJECTORY,
         vacuum=True,
     threads: 1
     resources:
@@ -53,6 +57,7 @@ rule vacuum_trajectory:
 rule vacuum_plunge:
     input:
         trajectories=expand("results/{case}/vacuum/trajectory.nc", case=CASES),
+        code=code("summarize_vacuum.py"),
     output:
         table="results/checks/vacuum_plunge.csv",
     params:
@@ -69,49 +74,3 @@ rule vacuum_plunge:
         "../envs/emrigas.yaml"
     script:
         "../scripts/summarize_vacuum.py"
-
-
-rule injection_waveform:
-    input:
-        flux_table=flux_table_input,
-        torques=torque_input,
-    output:
-        waveform="results/{case}/injection/waveform.nc",
-    params:
-        case=lambda wc: config["cases"][wc.case],
-        flux=config["flux"],
-        trajectory=config["trajectory"],
-        waveform=config["waveform"],
-    threads: 1
-    resources:
-        runtime=20,
-        mem_mb=4000,
-    log:
-        "logs/injection_waveform/{case}.log",
-    benchmark:
-        "benchmarks/rules/injection_waveform/{case}.tsv"
-    conda:
-        "../envs/emrigas.yaml"
-    script:
-        "../scripts/injection_waveform.py"
-
-
-rule distances:
-    input:
-        waveforms=expand("results/{case}/injection/waveform.nc", case=CASES),
-    output:
-        table="results/checks/distances.csv",
-    params:
-        cases=CASES,
-    threads: 1
-    resources:
-        runtime=5,
-        mem_mb=500,
-    log:
-        "logs/distances/distances.log",
-    benchmark:
-        "benchmarks/rules/distances/distances.tsv"
-    conda:
-        "../envs/emrigas.yaml"
-    script:
-        "../scripts/summarize_distances.py"

@@ -1,65 +1,57 @@
-"""Rule script: residual h_inj - h_best of the best fits of the torque and the vacuum models
-(full-rate channels, exact FFT SNR), paper Fig. 3's data.
+"""Rule script: residual h_inj - h_best of each model's best fit (fit_{model}.nc), full-rate
+channels through the exact FFT for the SNR, binned envelopes for paper Fig. 2.
 
-The best fit starts from the posterior's maximum-likelihood sample and is polished by a local
-BFGS maximisation of the fast ln L (the best of ~1e4 nested samples in 12 dimensions still
-sits ~1 below the maximum of ln L, i.e. a residual SNR of ~1.3 even for an exact template).
-"""
-
-import logging
+Each fit is checked against its posterior: a posterior sample whose ln L exceeds the best
+fit's by more than 0.05 means the optimizer stopped short (logged, flagged in the file)."""
 
 import numpy as np
 import xarray as xr
 
-from emrigas.fluxes import flux_from_config
-from emrigas.io import write_netcdf
-from emrigas.likelihood import PARAMETERS, CaseLikelihood, best_fit, inner_product_fft
-from emrigas.sampling import Posterior
-from emrigas.torques import expected_power_law, torque_from_case, torque_table_of
+from emrigas.inner_products import inner_product_fft
+from emrigas.io import rule_logging, write_netcdf
+from emrigas.likelihood import case_likelihood_from_files
 
 sm = snakemake  # noqa: F821
-logging.basicConfig(filename=sm.log[0], level=logging.INFO, format="%(asctime)s %(message)s")
+log = rule_logging(sm)
+N_BINS = 4000
 
 case, wf = dict(sm.params.case), dict(sm.params.waveform)
-flux = flux_from_config(sm.params.flux)
-table = torque_table_of(sm.input.torques)
-with xr.open_dataset(sm.input.torque) as tq, xr.open_dataset(sm.input.vacuum) as vac:
-    d_l = float(tq.attrs["D_L_Gpc"])
-    best = {"torque": tq["best_fit"].values, "vacuum": vac["best_fit"].values}
-with xr.open_dataset(sm.input.fisher) as fi:
-    fisher = fi["fisher"].values
-like = CaseLikelihood(case, flux, torque_from_case(case, table), expected_power_law(case, table),
-                      sm.params.trajectory, wf, d_l)
+fits, post_max = {}, {}
+for model in ("torque", "vacuum"):
+    with xr.open_dataset(sm.input[f"fit_{model}"]) as fit:
+        fits[model] = (fit["theta_best"].values, float(fit.attrs["lnL_best_fast"]))
+        truth = fit["theta_injection"].values
+    with xr.open_dataset(sm.input[f"posterior_{model}"]) as post:
+        post_max[model] = float(post.attrs["logl_max"])
+like = case_likelihood_from_files(case, sm.input.trajectory, sm.input.distance, sm.params.flux,
+                                  sm.params.trajectory, wf, truth[10:])
 exact = like.exact
 variables, attrs = {}, {}
-for model, sample in best.items():
-    theta = like.theta_expected.copy()
-    if model == "vacuum":
-        theta[[PARAMETERS.index("A"), PARAMETERS.index("n")]] = 0.0
-        theta[:10] = sample
-    else:
-        theta[:] = sample
-    fixed = {10: 0.0, 11: 0.0} if model == "vacuum" else {}
-    post = Posterior(like.fast, np.full(12, -np.inf), np.full(12, np.inf), fixed)
-    free = np.array(post.free)
-    start_lnl = like.fast(theta)
-    polished, lnl = best_fit(post.loglike, theta[free], fisher[np.ix_(free, free)])
-    if lnl > start_lnl:
-        theta[free] = polished
-    logging.info("%s: ln L %.4f at the best sample, %.4f polished", model, start_lnl, lnl)
+edges = np.linspace(0, exact.grid.size, N_BINS + 1).astype(int)
+for model, (theta, lnl) in fits.items():
     res = exact.data - exact.template(theta)
     snr = float(np.sqrt(inner_product_fft(res, None, wf["dt_s"], like.noise, wf["taper"])))
-    logging.info("%s best fit: residual SNR %.4f (fast ln L %.4f)", model, snr, like.fast(theta))
+    above = post_max[model] - lnl
+    log.info("%s best fit: fast ln L %.5f, best posterior sample %.5f; residual SNR %.4f "
+             "(exact FFT)", model, lnl, post_max[model], snr)
+    if above > 0.05:
+        log.warning("%s: a posterior sample beats the best fit by %.3f in ln L", model, above)
     attrs[f"snr_residual_{model}"] = snr
-    attrs[f"best_fit_{model}"] = dict(zip(PARAMETERS, map(float, theta)))
+    attrs[f"posterior_max_above_best_fit_{model}"] = above
     for k, ch in enumerate(("I", "II")):
-        variables[f"residual_{ch}_{model}"] = ("t", res[k].astype(np.float32),
-                                               {"units": "1", "channel": ch,
-                                                "long_name": f"h_inj - h_best ({model} model)"})
-ds = xr.Dataset(variables, coords={"t": ("t", exact.grid, {"units": "s"})})
+        variables[f"peak_{ch}_{model}"] = (
+            "bin", np.maximum.reduceat(np.abs(res[k]), edges[:-1]),
+            {"units": "1", "channel": ch,
+             "long_name": f"max |h_inj - h_best| per time bin ({model} model)"})
+variables["peak_I_injection"] = ("bin", np.maximum.reduceat(np.abs(exact.data[0]), edges[:-1]),
+                                 {"units": "1", "long_name": "max |h_inj| per bin, channel I"})
+ds = xr.Dataset(variables, coords={"t_bin": ("bin", exact.grid[edges[:-1]],
+                                             {"units": "s", "long_name": "start of each bin"})})
 ds.attrs.update(attrs)
 ds.attrs.update({"noise_curve": like.noise.label, "taper": wf["taper"], "dt_s": wf["dt_s"],
-                 "D_L_Gpc": d_l, "snr_method": "exact FFT of the full-rate residual"})
-write_netcdf(ds, sm.output.residual, encoding={"t": {"zlib": True, "shuffle": True}},
-             config={"case": case, "waveform": wf, "trajectory": sm.params.trajectory},
-             inputs={"posterior": sm.input.torque, "posterior_vacuum": sm.input.vacuum})
+                 "D_L_Gpc": like.d_l_gpc, "bins": N_BINS,
+                 "snr_method": "exact FFT of the full-rate residual; the binned peaks are "
+                               "for display (the full residual: python -m emrigas residual)"})
+write_netcdf(ds, sm.output.residual, config={"case": case, "waveform": wf,
+                                             "trajectory": sm.params.trajectory},
+             inputs={"fit_torque": sm.input.fit_torque, "fit_vacuum": sm.input.fit_vacuum})

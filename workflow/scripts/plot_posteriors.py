@@ -1,33 +1,25 @@
-"""Rule script: corner plots (paper Figs. 4-6, appendix) and the residual figure (Fig. 3)."""
-
-import logging
+"""Rule script: corner plots of the torque model's posteriors (paper Figs. 3-5 and the
+appendix's Figs. 7-9)."""
 
 import xarray as xr
 
-from emrigas.likelihood import PARAMETERS
-from emrigas.plotting import corner_figure, residual_figure
+from emrigas.io import rule_logging
+from emrigas.parameters import PARAMETERS
+from emrigas.plotting import INTRINSIC, corner_figure, save_figure
 
 sm = snakemake  # noqa: F821
-logging.basicConfig(filename=sm.log[0], level=logging.INFO, format="%(asctime)s %(message)s")
+log = rule_logging(sm)
 
-
-def save(fig, stem):
-    fig.savefig(f"{stem}.pdf")
-    fig.savefig(f"{stem}.png", dpi=120)
-    logging.info("wrote %s.pdf/.png", stem)
-
-
-out = sm.params.outdir
-surrogate = sm.params.surrogate
+out, surrogate = sm.params.outdir, sm.params.surrogate
 for case, path in zip(sm.params.cases, sm.input.posteriors):
     ds = xr.load_dataset(path)
-    note = "SURROGATE torque series" if case in surrogate else ""
-    save(corner_figure([ds], [case], title=note), f"{out}/corner_intrinsic_{case}")
-    save(corner_figure([ds], [case], PARAMETERS, title=note), f"{out}/corner_full_{case}")
+    note = f"{case}: SURROGATE torque series" if case in surrogate else case
+    for kind, params in (("intrinsic", INTRINSIC), ("full", PARAMETERS)):
+        stem = f"{out}/corner_{kind}_{case}"
+        save_figure(corner_figure([ds], [case], params, title=note), f"{stem}.pdf", f"{stem}.png")
 pair = sm.params.overlay
 if pair:
     ds = [xr.load_dataset(sm.input.posteriors[sm.params.cases.index(c)]) for c in pair]
-    save(corner_figure(ds, pair, title="case2 injects a SURROGATE torque series"
-                       if pair[0] in surrogate else ""), f"{out}/corner_overlay")
-save(residual_figure([xr.load_dataset(p) for p in sm.input.residuals], sm.params.cases),
-     f"{out}/residuals")
+    note = f"{pair[0]} injects a SURROGATE torque series" if pair[0] in surrogate else ""
+    save_figure(corner_figure(ds, pair, INTRINSIC, title=note), f"{out}/corner_overlay.pdf",
+                f"{out}/corner_overlay.png")

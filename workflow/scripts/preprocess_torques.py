@@ -1,20 +1,18 @@
 """Rule script: map a case's torque table onto its Kerr inspiral (results/torques/{case}.nc)."""
 
-import logging
-
 from emrigas.fluxes import flux_from_config
-from emrigas.io import write_netcdf
+from emrigas.io import rule_logging, write_netcdf
 from emrigas.torque_tables import preprocess, read_table
 
 sm = snakemake  # noqa: F821
-logging.basicConfig(filename=sm.log[0], level=logging.INFO, format="%(asctime)s %(message)s")
+log = rule_logging(sm)
 
 case = dict(sm.params.case)
 table = read_table(sm.input.table)
 out = preprocess(table, sm.input.table, case, flux_from_config(sm.params.flux),
                  margin=sm.params.margin)
 at = out.attrs
-logging.info("%s (%s table): A_type_I = %.4g, <ratio> = %.4g, A_expected = %.4g (n = 4); "
+log.info("%s (%s table): A_type_I = %.4g, <ratio> = %.4g, A_expected = %.4g (n = 4); "
              "free fit A = %.4g +- %.2g, n = %.3f +- %.2f; max |env/GW| = %.3g",
              sm.wildcards.case, at["source"], at["A_type_I"], at["mean_ratio"], at["A_expected"],
              at["A_fit"], at["A_fit_err"], at["n_fit"], at["n_fit_err"], at["max_abs_env_over_gw"])

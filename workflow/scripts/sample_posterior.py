@@ -1,52 +1,63 @@
-"""Rule script: dynesty posterior of a case, with the power-law torque or in vacuum (A = 0).
+"""Rule script: a model's posterior for a case with dynesty, in prior boxes around the model's
+own best fit that pass the edge test (emrigas.sampling). Checkpoints live under checkpoints/
+(not declared outputs) and are removed once the posterior is written."""
 
-The checkpoint lives under checkpoints/ (not a declared output): a rerun after an
-interruption resumes from it, and it is deleted once the posterior is written.
-"""
-
-import logging
+import hashlib
 import os
 
+import numpy as np
 import xarray as xr
 
-from emrigas.fluxes import flux_from_config
-from emrigas.io import write_netcdf
-from emrigas.likelihood import PARAMETERS, CaseLikelihood
-from emrigas.sampling import Posterior, equal_weight, posterior_dataset, prior_bounds, run
-from emrigas.torques import expected_power_law, torque_from_case, torque_table_of
+from emrigas.io import rule_logging, write_netcdf
+from emrigas.likelihood import case_likelihood_from_files
+from emrigas.parameters import INDEX, PARAMETERS, physical_limits
+from emrigas.sampling import initial_box, posterior_dataset, sample_with_edge_test
 
 sm = snakemake  # noqa: F821
-logging.basicConfig(filename=sm.log[0], level=logging.INFO, format="%(asctime)s %(message)s")
-log = logging.getLogger("posterior")
+log = rule_logging(sm)
 
-case, cfg = dict(sm.params.case), dict(sm.params.sampler)
-model = "vacuum" if sm.wildcards.posterior == "posterior_vacuum" else "torque"
-flux = flux_from_config(sm.params.flux)
-table = torque_table_of(sm.input.torques)
-with xr.open_dataset(sm.input.fisher) as fi:
-    sigma, d_l = fi["sigma"].values, float(fi.attrs["D_L_Gpc"])
-like = CaseLikelihood(case, flux, torque_from_case(case, table), expected_power_law(case, table),
-                      sm.params.trajectory, sm.params.waveform, d_l)
-priors = dict(cfg.get("priors", {}))
-priors.update(case.get("priors", {}))
-lo, hi = prior_bounds(like.theta_expected, sigma, priors)
-fixed = {PARAMETERS.index("A"): 0.0, PARAMETERS.index("n"): 0.0} if model == "vacuum" else {}
-post = Posterior(like.fast, lo, hi, fixed)
-for name, a, b in zip(PARAMETERS, lo, hi):
-    log.info("prior %s: [%.10g, %.10g]", name, a, b)
-settings = {k: cfg[k] for k in ("nlive", "bound", "sample", "dlogz", "checkpoint_every", "walks",
-                                "maxcall") if k in cfg}
-checkpoint = sm.params.checkpoint
-os.makedirs(os.path.dirname(checkpoint), exist_ok=True)
-res, info = run(post, settings, checkpoint, threads=sm.threads, seed=cfg.get("seed", 0), log=log)
-log.info("ln Z = %.3f +- %.3f, %d calls, %.1f s", res["logz"][-1], res["logzerr"][-1],
-         info["n_likelihood_calls"], info["wall_time_s"])
-eq = equal_weight(res, seed=cfg.get("seed", 0))
-ds = posterior_dataset(res, eq, post, like.theta_expected, info, settings,
-                       {"model": model, "case": sm.wildcards.case, "D_L_Gpc": d_l,
-                        "noise_curve": like.noise.label, "injected_torque": like.torque.label})
-write_netcdf(ds, sm.output.posterior, config={"case": case, "sampler": cfg,
+case, model = dict(sm.params.case), sm.wildcards.model
+settings, seed = dict(sm.params.sampler), sm.params.sampler.get("seed", 0)
+with xr.open_dataset(sm.input.fit) as fit:
+    best = fit["theta_best"].values
+    truth = fit["theta_injection"].values
+    white = [INDEX[p] for p in fit["parameter"].values]
+    # the fit's whitened directions, each scaled to its line width, but not below box_floor
+    # (along a curved degeneracy the posterior reaches far beyond its straight-line width)
+    scale = np.maximum(fit["line_width"].values.mean(axis=1), sm.params.box_floor)
+    basis = np.zeros((len(PARAMETERS), len(white)))
+    basis[white] = fit["whitening_basis"].values * scale
+    fisher_sigma = np.full(len(PARAMETERS), np.nan)
+    fisher_sigma[white] = fit["sigma"].values
+like = case_likelihood_from_files(case, sm.input.trajectory, sm.input.distance, sm.params.flux,
+                                  sm.params.trajectory, sm.params.waveform, truth[10:])
+limits = physical_limits(like.flux.spin_range, sm.params.reference_prior)
+fixed = {INDEX["A"]: 0.0, INDEX["n"]: 0.0} if model == "vacuum" else {}
+box = initial_box(best, basis, white, dict(sm.params.priors), limits, fixed)
+# the checkpoint belongs to exactly these inputs (by content), settings and seed
+identity = {"case": case, "model": model, "waveform": sm.params.waveform,
+            "trajectory": sm.params.trajectory, "flux": sm.params.flux,
+            "inputs": {k: hashlib.sha256(open(sm.input[k], "rb").read()).hexdigest()
+                       for k in ("fit", "trajectory", "distance")}}
+res, box, rounds = sample_with_edge_test(
+    like.fast, box, best, settings, dict(sm.params.edge), limits, sm.params.checkpoints,
+    identity, seed=seed, checkpoint_every=sm.config["sampler"].get("checkpoint_every", 60),
+    log=log)
+ds = posterior_dataset(res, box, rounds, truth, best, fisher_sigma, settings,
+                       dict(sm.params.edge),
+                       {"model": model, "case": sm.wildcards.case, "D_L_Gpc": like.d_l_gpc,
+                        "noise_curve": like.noise.label,
+                        "lnL_failed_quadrature": like.fast.n_failed}, seed)
+if not ds.attrs["contained"]:
+    log.warning("the posterior still touches %s after %d rounds: flagged contained = False",
+                ds.attrs["touching"], len(rounds))
+write_netcdf(ds, sm.output.posterior, config={"case": case, "sampler": settings,
+                                              "edge": dict(sm.params.edge),
+                                              "priors": dict(sm.params.priors),
                                               "waveform": sm.params.waveform,
                                               "trajectory": sm.params.trajectory},
-             inputs={"fisher": sm.input.fisher, "torques": list(sm.input.torques) or "none"})
-os.remove(checkpoint)
+             inputs={"fit": sm.input.fit, "trajectory": sm.input.trajectory,
+                     "distance": sm.input.distance},
+             allow_nonfinite=("raw_logl", "raw_logwt"))  # -inf: outside the template's domain
+for r in rounds:
+    os.remove(r["checkpoint"])

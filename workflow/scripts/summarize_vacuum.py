@@ -1,11 +1,11 @@
 """Rule script: t_plunge / T_obs and total Phi_phi of every case's vacuum inspiral (CSV)."""
 
-import logging
-
 import xarray as xr
 
+from emrigas.io import rule_logging
+
 sm = snakemake  # noqa: F821
-logging.basicConfig(filename=sm.log[0], level=logging.INFO, format="%(asctime)s %(message)s")
+log = rule_logging(sm)
 
 LO, HI = 0.98, 1.002  # the range Table I's r0 was chosen for (issue acceptance)
 rows = ["case,T_obs_yr,plunged,t_end_s,t_end_over_T_obs,Phi_phi_total_rad,r_end_M1,"
@@ -18,6 +18,6 @@ for case, path in zip(sm.params.cases, sm.input.trajectories):
         ok = bool(at["plunged"]) and LO <= ratio <= HI
         rows.append(f"{case},{at['T_obs']},{bool(at['plunged'])},{at['t_end_s']:.9e},{ratio:.6f},"
                     f"{total_phase:.6f},{float(at['r_end']):.6f},{ok}")
-        logging.info(rows[-1])
+        log.info(rows[-1])
 with open(sm.output.table, "w") as fh:
     fh.write("\n".join(rows) + "\n")

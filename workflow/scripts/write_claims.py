@@ -12,7 +12,8 @@ claims = yaml.safe_load(open(sm.input.claims))
 rows = {name: list(csv.DictReader(open(path))) for name, path in
         (("distances", sm.input.distances), ("plunge", sm.input.plunge),
          ("inference", sm.input.inference))}
-by_case = {k: {r["case"]: r for r in v} for k, v in rows.items()}
+by_case = {k: {r["case"]: r for r in v if r.get("model", "torque") == "torque"}
+           for k, v in rows.items()}
 cases = sm.params.cases
 
 

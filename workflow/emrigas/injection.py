@@ -1,0 +1,236 @@
+r"""The injection: its LISA channels, its SNR-calibrated distance, and its noise-free data
+in the interpolable form the fast likelihood integrates against.
+
+Everything starts from the stored inspiral (``trajectory.DenseInspiral``, the integrator's
+own dense output), so the waveform, the distance and the likelihood's data are made from one
+and the same r(t), Phi_phi(t). Time series live on the grid t_k = k dt_s, 0 <= t_k < T_obs,
+with zeros after a plunge: the exact likelihood's grid (``likelihood.ExactLikelihood``).
+"""
+
+import math
+
+import numpy as np
+from numba import njit
+
+from .constants import GPC_S, MTSUN_SI, YRSID_SI
+from .inner_products import (channel_spectra, gauss_legendre, snr_envelope, spectral_product,
+                             tukey_weight)
+from .noise import CURVES, NoiseModel, psd_value
+from .waveform import aak_waveform, envelope_node, envelope_power, inclination
+
+
+def time_grid(case, dt_s):
+    """The full-rate grid [s] of a case: 0, dt_s, ... below T_obs."""
+    return np.arange(0.0, case["T_obs"] * YRSID_SI, dt_s)
+
+
+def channels(case, inspiral, d_l_gpc, dt_s):
+    """(t [s], h_I, h_II) of a case's inspiral at distance d_l_gpc on ``time_grid`` (zero
+    after the end of the inspiral)."""
+    t = time_grid(case, dt_s)
+    r, phi = inspiral(t)
+    ok = np.isfinite(r)
+    h = np.zeros((2, t.size))
+    h[0, ok], h[1, ok] = aak_waveform(t[ok], r[ok], phi[ok], case["a"], case["M1"],
+                                      case["M1"] * case["q"], d_l_gpc, case["theta_S"],
+                                      case["phi_S"], case["theta_K"], case["phi_K"])
+    if not np.all(np.isfinite(h)):
+        raise RuntimeError("the waveform has non-finite samples")
+    return t, h[0], h[1]
+
+
+NOISE_OPTIONS = tuple((c, conf) for c in CURVES for conf in (False, True))
+
+
+def calibrate_distance(case, inspiral, dt_s, noise, taper=0.0, n_envelope=20001):
+    """The distance that gives a case its target SNR (paper Sec. III A), with what it rests on.
+
+    The waveform is computed at 1 Gpc; SNR scales as 1/D, so D_L = SNR_exact(1 Gpc) / target
+    with the exact FFT inner product and ``noise``. Returns a dict: ``D_L_Gpc``; at that
+    distance ``snr_exact`` (= the target), ``snr_exact_no_taper`` and ``snr_envelope`` (the
+    envelope integral on ``n_envelope`` nodes); and ``D_L_by_noise``, the distance each noise
+    option (curve, with or without the Galactic confusion) would give, from the same spectra.
+    """
+    t, h1, h2 = channels(case, inspiral, 1.0, dt_s)
+    f, spec = channel_spectra((h1, h2), dt_s, taper)
+    snr_1 = np.sqrt(spectral_product(f, spec, spec, noise.psd(f)))
+    d_l = snr_1 / case["snr"]
+    f0, spec0 = channel_spectra((h1, h2), dt_s, 0.0)
+    no_taper = np.sqrt(spectral_product(f0, spec0, spec0, noise.psd(f0))) / d_l
+    by_noise = {}
+    for curve, confusion in NOISE_OPTIONS:
+        other = NoiseModel(curve, confusion, noise.t_obs_s)
+        by_noise[other.label] = float(np.sqrt(spectral_product(f, spec, spec, other.psd(f)))
+                                      / case["snr"])
+    coarse = np.linspace(0.0, t[-1], n_envelope)
+    r_c, _ = inspiral(coarse)
+    ok = np.isfinite(r_c)
+    env, f_gw = envelope_power(coarse[ok], r_c[ok], case["a"], case["M1"],
+                               case["M1"] * case["q"], d_l, case["theta_S"], case["phi_S"],
+                               case["theta_K"], case["phi_K"])
+    return {"D_L_Gpc": float(d_l), "snr_exact": float(snr_1 / d_l),
+            "snr_exact_no_taper": float(no_taper),
+            "snr_envelope": snr_envelope(coarse[ok], env, f_gw, noise),
+            "D_L_by_noise": by_noise}
+
+
+def panel_times(t_end_s, m1_s, panel_s, n_refine_m=20.0, ratio=2.0):
+    """Panel edges in time [s]: uniform steps of at most ``panel_s`` (resolving the yearly
+    antenna modulation) plus edges at t_end - t_end ratio^-j down to n_refine_m M1 before the
+    end, where the frequency and the SNR per unit time grow fastest."""
+    n_uni = max(1, int(np.ceil(t_end_s / panel_s)))
+    edges = list(np.linspace(0.0, t_end_s, n_uni + 1))
+    gap = t_end_s / ratio
+    while gap > n_refine_m * m1_s:
+        edges.append(t_end_s - gap)
+        gap /= ratio
+    return np.unique(np.clip(edges, 0.0, t_end_s))
+
+
+@njit(cache=True)
+def locate(grid_t, t, t_end):
+    """(j, s, h): t lies in [t_j, t_j+1] of the grid t_j = t_end (1 - (1 - j/N)^2), at the
+    fraction s of its length h."""
+    n = grid_t.size - 1
+    j = int(n * (1.0 - math.sqrt(max(0.0, 1.0 - t / t_end))))
+    j = min(max(j, 0), n - 1)
+    while j > 0 and grid_t[j] > t:
+        j -= 1
+    while j < n - 1 and grid_t[j + 1] < t:
+        j += 1
+    h = grid_t[j + 1] - grid_t[j]
+    return j, (t - grid_t[j]) / h, h
+
+
+@njit(cache=True)
+def hermite(y, dy, j, s, h):
+    """Cubic Hermite interpolation of y (slopes dy) at fraction s of grid interval j."""
+    s2, s3 = s * s, s * s * s
+    return ((2 * s3 - 3 * s2 + 1) * y[j] + (s3 - 2 * s2 + s) * h * dy[j]
+            + (3 * s2 - 2 * s3) * y[j + 1] + (s3 - s2) * h * dy[j + 1])
+
+
+@njit(cache=True)
+def data_node(t, data):
+    """Envelopes, phase 2 Phi + Phi_D and f_gw [Hz] of the data at time t [s]: Phi_phi by
+    cubic Hermite (slope Omega), the slowly varying rest linearly."""
+    dgrid, dphi, domega, denv1, denv2, ddop, dfreq, d_end = data
+    j, s, h = locate(dgrid, t, d_end)
+    phi = hermite(dphi, domega, j, s, h)
+    e1 = denv1[j] + s * (denv1[j + 1] - denv1[j])
+    e2 = denv2[j] + s * (denv2[j + 1] - denv2[j])
+    dop = ddop[j] + s * (ddop[j + 1] - ddop[j])
+    return e1, e2, 2.0 * phi + dop, dfreq[j] + s * (dfreq[j + 1] - dfreq[j])
+
+
+@njit(cache=True)
+def envelope_grid(t, r, a, m1_s, m2_over_d, ang):
+    """Envelopes H_I, H_II, Doppler phase and f_gw of an inspiral r(t) on its time grid."""
+    ln = inclination(ang[0], ang[1], ang[2], ang[3])
+    e1 = np.empty(t.size, np.complex128)
+    e2 = np.empty(t.size, np.complex128)
+    dop, freq = np.empty(t.size), np.empty(t.size)
+    for i in range(t.size):
+        om = 1.0 / (r[i] * math.sqrt(r[i]) + a)
+        e1[i], e2[i], dop[i], freq[i] = envelope_node(t[i], om, m1_s, m2_over_d, ln, ang[0],
+                                                      ang[1], ang[2], ang[3])
+    return e1, e2, dop, freq
+
+
+@njit(cache=True)
+def data_power(t_nodes, w_nodes, t_w, taper, data, noise_code, t_obs_yr):
+    """<d|d> from quadrature nodes and weights in time [s]."""
+    total = 0.0
+    for i in range(t_nodes.size):
+        d1, d2, _, fd = data_node(t_nodes[i], data)
+        total += (w_nodes[i] * tukey_weight(t_nodes[i], t_w, taper) ** 2
+                  * (abs(d1) ** 2 + abs(d2) ** 2) / psd_value(fd, noise_code, t_obs_yr))
+    return total
+
+
+class InjectionData:
+    """Noise-free data: a case's injected inspiral, Hermite-interpolable at any time.
+
+    r(t) and Phi_phi(t) are sampled from the stored inspiral on t_j = t_end (1 - (1 - j/N)^2),
+    j = 0..N, uniform in sqrt(t_end - t) (near the ISCO r - r_isco ~ sqrt(t_plunge - t)), with
+    the inspiral's own dr/dt and Omega as slopes, so the interpolation is C^1 cubic Hermite.
+    The envelopes H_I, H_II, the Doppler phase and f_gw are linear between grid points.
+    """
+
+    def __init__(self, case, inspiral, d_l_gpc, noise, dt_s=10.0, taper=0.0, n_grid=2**17,
+                 panel_yr=1.0, refine_m=100.0, refine_ratio=4.0):
+        self.case, self.d_l_gpc, self.noise = case, float(d_l_gpc), noise
+        m1, q, a = case["M1"], case["q"], case["a"]
+        self.t_obs_s = case["T_obs"] * YRSID_SI
+        m1_s = m1 * MTSUN_SI
+        self.t_end_s = min(inspiral.t_end_s, self.t_obs_s)
+        j = np.arange(n_grid + 1) / n_grid
+        grid = self.t_end_s * (1.0 - (1.0 - j) ** 2)
+        grid[-1] = self.t_end_s
+        r, phi = inspiral(grid)
+        rdot, omega = inspiral.rates(grid)
+        if not (np.all(np.isfinite(r)) and np.all(np.isfinite(rdot))):
+            raise RuntimeError("the stored inspiral does not cover the data grid")
+        self.grid, self.r, self.phi, self.rdot, self.omega = grid, r, phi, rdot, omega
+        angles = np.array([case["theta_S"], case["phi_S"], case["theta_K"], case["phi_K"]])
+        self.env1, self.env2, self.doppler, self.f_gw = envelope_grid(
+            grid, r, float(a), m1_s, m1 * q * MTSUN_SI / (self.d_l_gpc * GPC_S), angles)
+        # the Tukey window of the FFT reference spans its samples 0, dt, ..., (n - 1) dt
+        self.taper = float(taper)
+        self.t_w = (np.arange(0.0, self.t_obs_s, dt_s).size - 1) * dt_s
+        cuts = [self.t_end_s, self.t_w, self.t_obs_s]
+        if taper > 0:
+            cuts += [0.5 * taper * self.t_w, (1.0 - 0.5 * taper) * self.t_w]
+        self.cuts = np.unique([c for c in cuts if 0.0 < c <= self.t_obs_s])
+        edges_t = panel_times(self.t_end_s, m1_s, panel_yr * YRSID_SI, refine_m, refine_ratio)
+        self.bounds = np.array([hermite(r, rdot, *locate(grid, float(t), self.t_end_s))
+                                for t in edges_t])  # decreasing radii
+        edges_t = np.unique(np.concatenate([edges_t, self.cuts[self.cuts < self.t_end_s]]))
+        # <d|d> by Gauss-Legendre in t on sub-divided panels (the interpolant <d|h> uses)
+        x, w, _, _ = gauss_legendre(16)
+        fine = np.unique(np.concatenate([np.linspace(lo, hi, 9)
+                                         for lo, hi in zip(edges_t[:-1], edges_t[1:])]))
+        half = 0.5 * np.diff(fine)[:, None]
+        nodes = (0.5 * (fine[1:] + fine[:-1])[:, None] + half * x).ravel()
+        self.dd = data_power(nodes, (half * w).ravel(), self.t_w, self.taper, self.kernel_args,
+                             *noise.kernel_args)
+
+    @property
+    def kernel_args(self):
+        """The data as the numba kernels take them (one tuple)."""
+        return (self.grid, self.phi, self.omega, self.env1, self.env2, self.doppler, self.f_gw,
+                self.t_end_s)
+
+
+def injection_from_config(config, name, root="."):
+    """A configured case's injection computed in memory, as the workflow's rules compute it
+    (for the command line, benchmarks and tests, which have no results/): returns a dict
+    with ``case``, ``flux``, ``torque``, ``table`` (the preprocessed torque table or None),
+    ``inspiral`` (its ``DenseInspiral``), ``noise`` and ``distance`` (``calibrate_distance``)."""
+    from pathlib import Path
+
+    from .fluxes import flux_from_config
+    from .noise import noise_from_config
+    from .torque_tables import preprocess, read_table, surrogate_dataset
+    from .torques import torque_from_case, torque_table_case
+    from .trajectory import run_case
+
+    case = config["cases"][name]
+    flux = flux_from_config(config["flux"], root)
+    table = None
+    other = torque_table_case(config["cases"], name)
+    if other is not None:
+        source = config["cases"][other]
+        tname = source["torque"]["table"]
+        entry = config["torque_tables"][tname]
+        raw = (read_table(Path(root) / entry["file"]) if "file" in entry else
+               surrogate_dataset(tname, entry["surrogate"], entry["simulation"]))
+        table = preprocess(raw, entry.get("file", f"surrogate {tname}"), source, flux,
+                           margin=config["trajectory"].get("torque_margin", 1.0))
+    torque = torque_from_case(case, table)
+    inspiral = run_case(case, flux, torque, config["trajectory"]).dense
+    wf = config["waveform"]
+    noise = noise_from_config(wf, case["T_obs"] * YRSID_SI)
+    distance = calibrate_distance(case, inspiral, wf["dt_s"], noise, wf.get("taper", 0.0))
+    return {"case": case, "flux": flux, "torque": torque, "table": table,
+            "inspiral": inspiral, "noise": noise, "distance": distance}

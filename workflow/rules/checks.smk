@@ -1,0 +1,52 @@
+# Checks of the fast likelihood against the exact FFT reference.
+
+
+rule likelihood_check:
+    input:
+        fit="results/{case}/fit_torque.nc",
+        trajectory="results/{case}/injection/trajectory.nc",
+        distance="results/{case}/distance.nc",
+        flux_table=flux_table_input,
+        code=code("likelihood_check.py"),
+    output:
+        check="results/{case}/likelihood_check.nc",
+    params:
+        case=case_params(INSPIRAL_KEYS, SKY_KEYS),
+        flux=FLUX,
+        trajectory=TOLERANCES,
+        waveform=NOISE,
+        likelihood=config["likelihood"],
+    threads: 1
+    resources:
+        runtime=30,
+        mem_mb=6000,
+    log:
+        "logs/likelihood_check/{case}.log",
+    benchmark:
+        "benchmarks/rules/likelihood_check/{case}.tsv"
+    conda:
+        "../envs/emrigas.yaml"
+    script:
+        "../scripts/likelihood_check.py"
+
+
+rule likelihood_accuracy:
+    input:
+        checks=expand("results/{case}/likelihood_check.nc", case=CASES),
+        code=code("summarize_likelihood.py"),
+    output:
+        table="results/checks/likelihood_accuracy.csv",
+    params:
+        cases=CASES,
+    threads: 1
+    resources:
+        runtime=5,
+        mem_mb=500,
+    log:
+        "logs/likelihood_accuracy/likelihood_accuracy.log",
+    benchmark:
+        "benchmarks/rules/likelihood_accuracy/likelihood_accuracy.tsv"
+    conda:
+        "../envs/emrigas.yaml"
+    script:
+        "../scripts/summarize_likelihood.py"
