@@ -3,7 +3,7 @@
 # r = 10 M1, angles in rad, T_obs in years (sidereal). The schema with every key's meaning and
 # allowed range is config/schemas/config.schema.yaml.
 #
-# Torque sign convention (paper Eq. 6, shared/reference/physics.md section 4):
+# Torque sign convention (paper Eq. 6, docs/physics.md section 4):
 #   Ldot_env = A (r / 10 M1)^n Ldot_N,  Ldot_N = -(32/5) q r^-7/2 < 0,
 #   so A > 0 is inward migration (faster inspiral) and A < 0 outward (slower inspiral).
 
@@ -49,7 +49,7 @@ torque_tables:
                 noise_rms: 1.0, k_max: 2321.0, rho_max: 7.5, n_samples: 65001, seed: 2021003}
 
 # Injection SNR and distance calibration (partial waveform stage). noise_curve: scird |
-# scird_reddened (physics.md section 7); taper: Tukey fraction of the exact FFT (0 = none).
+# scird_reddened (docs/physics.md section 7); taper: Tukey fraction of the exact FFT (0 = none).
 # The signals start and (cases 2, 3) end abruptly; untapered, the leakage of those edges into
 # quieter frequencies raises case 3's FFT SNR by 8%. A 1e-4 taper (3.5 h of 4 yr at each end)
 # removes it and leaves the envelope SNR within 0.1% (cases 1, 2) and 1.5% (case 3).
@@ -127,7 +127,7 @@ cases:
     Mach: 20.0
     T_obs: 4.0
     snr: 100.0
-    paper: {D_L_Gpc: 2.26}           # the paper's value, for comparison only
+    paper: {D_L_Gpc: 2.26, r0_decimals: 2}   # the paper's values, for comparison only
     torque:
       source: table
       table: q1e-4_alpha0.01
@@ -146,7 +146,7 @@ cases:
     Mach: 20.0
     T_obs: 0.2
     snr: 200.0
-    paper: {D_L_Gpc: 1.375}           # the paper's value, for comparison only
+    paper: {D_L_Gpc: 1.375, r0_decimals: 3}  # the paper's values, for comparison only
     torque:
       source: table
       table: q1e-3_alpha0.03
@@ -165,7 +165,7 @@ cases:
     Mach: 20.0
     T_obs: 4.0
     snr: 100.0
-    paper: {D_L_Gpc: 2.13}           # the paper's value, for comparison only
+    paper: {D_L_Gpc: 2.13, r0_decimals: 3}   # the paper's values, for comparison only
     # The spin is 2.3 deg from the ecliptic pole: phi_K is nearly degenerate and ln L is not
     # quadratic in cos(theta_K) at 0.9992, so the Fisher matrix has no sigma for either.
     priors:
@@ -191,7 +191,7 @@ cases:
     Mach: 20.0
     T_obs: 0.2
     snr: 200.0
-    paper: {D_L_Gpc: 1.375}           # the paper's value, for comparison only
+    paper: {D_L_Gpc: 1.375, r0_decimals: 3}  # the paper's values, for comparison only
     torque:
       source: power_law
       A: expected

@@ -1,4 +1,4 @@
-"""Disk models of physics.md section 8 and the inversion of an (A, n) posterior."""
+"""Disk models of docs/physics.md section 8 and the inversion of an (A, n) posterior."""
 
 import numpy as np
 import pytest
@@ -7,7 +7,7 @@ from emrigas.disk import (amplitude_exponents, disk_forward, f_edd_from_sigma, i
                           weighted_interval)
 
 
-def test_case1_numbers_of_physics_md():
+def test_case1_disk_numbers():
     """Case 1's Sigma_0 = 1.4e7 kg/m^2 with alpha = 0.01, constant Mach: f_0.1 = 29.1 and
     Mach = 19.9 (the paper's Table I Mach is 20)."""
     f = f_edd_from_sigma("constant_mach", 2.2e6, 0.01, 1.4e7)

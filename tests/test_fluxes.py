@@ -1,4 +1,4 @@
-"""GW fluxes: 4PN series, the Teukolsky table and its numba spline (physics.md section 3)."""
+"""GW fluxes: 4PN series, the Teukolsky table and its numba spline (docs/physics.md section 3)."""
 
 import math
 

@@ -1,5 +1,5 @@
 """The 12-parameter likelihood: the fast envelope ln L against the exact FFT ln L
-(physics.md section 7), identities of ln L and the Fisher matrix, and its physical domain."""
+(docs/physics.md section 7), identities of ln L and the Fisher matrix, and its physical domain."""
 
 import numpy as np
 import pytest

@@ -1,4 +1,4 @@
-"""Kerr circular equatorial orbits (physics.md section 2; Bardeen, Press & Teukolsky 1972)."""
+"""Kerr circular equatorial orbits (docs/physics.md section 2; Bardeen, Press & Teukolsky 1972)."""
 
 import numpy as np
 import pytest

@@ -1,4 +1,4 @@
-"""Gas torques: paper Eqs. 1, 2 and 6 and the tabulated torque (physics.md section 4)."""
+"""Gas torques: paper Eqs. 1, 2 and 6 and the tabulated torque (docs/physics.md section 4)."""
 
 import numpy as np
 import pytest
@@ -21,7 +21,7 @@ def test_power_law_sign_convention():
 @pytest.mark.parametrize("sigma0, m1, expected", [
     (1.40e7, 2.2e6, 6.68e-5), (1.8e8, 1.0e6, 3.90e-4), (4.6e7, 2.0e7, 2.00e-3)])
 def test_type_I_amplitude_of_paper_cases(sigma0, m1, expected):
-    """A_I = Sigma0 Mach^2 10^4.5 G^2 M1 / ((32/5) c^4) for Table I (physics.md section 4)."""
+    """A_I = Sigma0 Mach^2 10^4.5 G^2 M1 / ((32/5) c^4) for Table I (docs/physics.md section 4)."""
     assert amplitude_type_I(sigma0, 20.0, m1) == pytest.approx(expected, rel=5e-3)
 
 

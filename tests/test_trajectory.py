@@ -1,4 +1,4 @@
-"""Inspiral integration (physics.md section 4) against independent references."""
+"""Inspiral integration (docs/physics.md section 4) against independent references."""
 
 import numpy as np
 import pytest

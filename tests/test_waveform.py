@@ -1,4 +1,4 @@
-"""AAK waveform with the long-wavelength LISA response (physics.md section 6) and SNRs (s. 7).
+"""AAK waveform with the long-wavelength LISA response (docs/physics.md section 6) and SNRs (s. 7).
 
 Partial coverage of the waveform issue: the response, the exact FFT SNR and the envelope SNR.
 """
@@ -78,7 +78,7 @@ def test_face_on_and_edge_on_polarisation_limits():
 
 
 def test_scird_curve_values():
-    """SciRD: S_n(f) from physics.md section 7 at two frequencies, and the reddened variant."""
+    """SciRD: S_n(f) from docs/physics.md section 7 at two frequencies, and the reddened variant."""
     f = 3e-3
     expect = 10 / 3 * (5.76e-48 * (1 + (0.4e-3 / f) ** 2) / (2 * math.pi * f) ** 4 + 3.6e-41) \
         * (1 + (f / 25e-3) ** 2)

@@ -177,7 +177,9 @@ $defs:
         additionalProperties: false
         description: the paper's quoted values for this case, used only for comparison
         properties:
-          D_L_Gpc: {type: number, exclusiveMinimum: 0}
+          D_L_Gpc: {type: number, exclusiveMinimum: 0, description: "the paper's distance [Gpc]"}
+          r0_decimals: {type: integer, minimum: 0, maximum: 6,
+                        description: "decimals of r0 in the paper's Table I (its rounding bounds the plunge claim)"}
       torque:
         type: object
         additionalProperties: false

@@ -1,22 +1,33 @@
 # Quantitative statements of the paper (stochastic-gas-torques.tex) that the workflow
-# regenerates. Each claim names its kind; workflow/scripts/write_claims.py computes the
-# regenerated value from results/ and the agree/disagree verdict with the stated criterion.
-- {kind: distance, case: case1, paper: 2.26, where: "Sec. IV A: D_L = 2.26 Gpc for SNR 100", tolerance: 0.05}
-- {kind: distance, case: case2, paper: 1.375, where: "Sec. IV B: D_L = 1.375 Gpc for SNR 200", tolerance: 0.05}
-- {kind: distance, case: case3, paper: 2.13, where: "Sec. IV C: D_L = 2.13 Gpc for SNR 100", tolerance: 0.05}
+# regenerates. Each claim names its kind; emrigas.claims judges it from results/ with the
+# criterion of emrigas.claims.CRITERIA and gives the reason (no value is tuned to agree).
+- {kind: distance, case: case1, paper: 2.26, tolerance: 0.05, where: "Sec. IV A: D_L = 2.26 Gpc for SNR 100"}
+- {kind: distance, case: case2, paper: 1.375, tolerance: 0.05, where: "Sec. IV B: D_L = 1.375 Gpc for SNR 200"}
+- {kind: distance, case: case3, paper: 2.13, tolerance: 0.05, where: "Sec. IV B: D_L = 2.13 Gpc for SNR 100"}
 - {kind: plunge, case: case1, where: "Sec. III A: r0 chosen so that the secondary plunges within T_obs"}
 - {kind: plunge, case: case2, where: "Sec. III A: r0 chosen so that the secondary plunges within T_obs"}
 - {kind: plunge, case: case3, where: "Sec. III A: r0 chosen so that the secondary plunges within T_obs"}
-- {kind: amplitude, case: case1, paper: 2.0e-5, where: "physics.md s. 9 (from Fig. 2): expected A = 2e-5", tolerance: 0.1}
-- {kind: amplitude, case: case2, paper: -9.0e-5, where: "Sec. IV B: expected A = -9.0e-5", tolerance: 0.1}
-- {kind: amplitude, case: case3, paper: -2.8e-5, where: "Sec. IV C: average A = -2.8e-5", tolerance: 0.1}
+- {kind: amplitude, case: case1, paper: 2.0e-5, tolerance: 0.1, where: "Sec. IV A: expected A = 2e-5"}
+- {kind: amplitude, case: case2, paper: -9.0e-5, tolerance: 0.1, where: "Sec. IV B: expected A = -9.0e-5"}
+- {kind: amplitude, case: case3, paper: -2.8e-5, tolerance: 0.1, where: "Sec. IV B: average A = -2.8e-5"}
 - {kind: vacuum_unbiased, case: case1, where: "Sec. IV A: vacuum parameters not biased at 90%"}
 - {kind: vacuum_unbiased, case: case2, where: "Sec. IV B: vacuum parameters do not exhibit biases"}
-- {kind: vacuum_unbiased, case: case3, where: "Sec. IV C: no significant bias in the vacuum parameters"}
-- {kind: torque_expected, case: case1, where: "Sec. IV A: A and n compatible (1 sigma) with the expected values"}
-- {kind: torque_expected, case: case2, where: "Sec. IV B: A and n very well compatible with the expected values"}
-- {kind: torque_overlay, case: case2, other: case2_analytic, where: "Fig. 5: case2 and case2_analytic posteriors compatible at 90%"}
-- {kind: torque_zero, case: case3, where: "Sec. IV C: A compatible with zero"}
+- {kind: vacuum_unbiased, case: case3, where: "Sec. IV B: no significant bias in the vacuum parameters"}
+- {kind: vacuum_unbiased, case: case2_analytic, where: "control: the template contains the injection (noise-free)"}
+- {kind: torque_expected, case: case1, level: 68, where: "Sec. IV A: A and n compatible at one sigma with the expected values"}
+- {kind: torque_expected, case: case2, level: 90, where: "Sec. IV B: A and n very well compatible with the expected values"}
+- {kind: torque_expected, case: case2_analytic, level: 90, where: "control: the injected power law is recovered"}
+- {kind: torque_overlay, case: case2, other: case2_analytic, where: "Fig. 4: case2 and case2_analytic posteriors compatible at 90%"}
+- {kind: similar_size, case: case2, other: case2_analytic, where: "Fig. 4: the posteriors have a similar size"}
+- {kind: torque_zero, case: case3, where: "Sec. IV B: A compatible with zero"}
+- {kind: n_within_2sigma, case: case1, where: "Sec. V: n not biased by more than 2 sigma in all cases"}
+- {kind: n_within_2sigma, case: case2, where: "Sec. V: n not biased by more than 2 sigma in all cases"}
+- {kind: n_within_2sigma, case: case3, where: "Sec. V: n not biased by more than 2 sigma in all cases"}
 - {kind: residual, case: case1, paper: 1.0, where: "Sec. IV: residual SNR negligible (<~ 1)"}
 - {kind: residual, case: case2, paper: 1.0, where: "Sec. IV: residual SNR negligible (<~ 1)"}
 - {kind: residual, case: case3, paper: 1.0, where: "Sec. IV: residual SNR negligible (<~ 1)"}
+- {kind: disk_bias, case: case1, where: "Sec. V, Fig. 6: constant Mach biased by over 2 sigma; constant opacity amplifies it"}
+- {kind: disk_slope, case: case1, paper: 4.4, where: "Sec. V: constant opacity gives n = 22/5"}
+- {kind: disk_combination, case: case1, model: constant_mach, paper: -0.2857142857142857, where: "Sec. V: the data measure Sigma_0 (f_Edd/eps)^(-2/7) (constant Mach)"}
+- {kind: disk_combination, case: case1, model: constant_opacity, paper: -0.3333333333333333, where: "Sec. V: the data measure Sigma_0 (f_Edd/eps)^(-1/3) (constant opacity)"}
+- {kind: f_edd, case: case1, paper: 287.0, tolerance: 0.05, where: "Fig. 6 caption: f_Edd = 287 from Eq. 10"}

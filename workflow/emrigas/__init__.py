@@ -1,19 +1,29 @@
 """emrigas: EMRI/IMRI inspirals in AGN gas disks, their LISA signals and their inference.
 
 The science of the workflow that regenerates "The implications of stochastic gas torques for
-asymmetric binaries in the LISA band". One module per concept:
+asymmetric binaries in the LISA band" (formulas: ``docs/physics.md``). One module per concept:
 
-``constants``   physical constants (one source: ``shared/reference/physics.md`` section 1)
-``orbits``      Kerr circular equatorial prograde orbits (E, L, Omega, dL/dr, r_isco)
-``teukolsky``   the pybhpt mode-sum driver that builds the Teukolsky flux table
-``fluxes``      GW energy fluxes: 4PN series and the tabulated Teukolsky flux
-``torques``     gas torques: power-law template (Eq. 6), Type I (Eq. 1), Type II (Eq. 2), tabulated
-``surrogate``   the seeded stochastic model of SURROGATE torque series
-``torque_tables`` torque-table format, validation and mapping onto a Kerr inspiral
-``trajectory``  adiabatic inspiral r(t), Phi_phi(t) with an adaptive Dormand-Prince 8(5,3) integrator
-``config``      physical validation of the workflow configuration
-``io``          netCDF writing with units and provenance
-``plotting``    the paper's figures from the workflow's netCDF products
+``constants``      physical constants (``docs/physics.md`` section 1)
+``orbits``         Kerr circular equatorial prograde orbits (E, L, Omega, dL/dr, r_isco)
+``teukolsky``      the pybhpt mode-sum driver that builds the Teukolsky flux table
+``fluxes``         GW energy fluxes: 4PN series and the tabulated Teukolsky flux
+``torques``        gas torques: power law (Eq. 6), Type I (Eq. 1), Type II (Eq. 2), tabulated
+``surrogate``      the seeded stochastic model of SURROGATE torque series
+``torque_tables``  torque-table format, validation and mapping onto a Kerr inspiral
+``trajectory``     the inspiral r(t), Phi_phi(t): DOP853 with stored dense output
+``waveform``       the AAK waveform and the long-wavelength LISA response
+``noise``          LISA noise curves and the Galactic confusion
+``inner_products`` noise-weighted inner products and SNRs, exact (FFT) and envelope
+``injection``      the injection: its channels, calibrated distance and interpolable data
+``parameters``     the 12 template parameters and the template's domain
+``likelihood``     the fast and exact ln L and the factory that builds a case's likelihood
+``fisher``         Fisher matrices in a whitened basis and each model's best fit
+``sampling``       dynesty in whitened prior boxes with the edge test, checkpoints
+``disk``           disk models (Eqs. 10-13) derived from the disk equations, and the inversion
+``config``         validation of the workflow configuration
+``dag``            what each rule reads of the config and which package code it runs
+``io``             netCDF writing with units, provenance and finiteness checks
+``plotting``       the paper's figures from the workflow's netCDF products
 """
 
 import hashlib

@@ -1,4 +1,4 @@
-"""Physical constants, SI unless stated (values of ``physics.md`` section 1, used everywhere)."""
+"""Physical constants, SI unless stated (values of ``docs/physics.md`` section 1, used everywhere)."""
 
 MTSUN_SI = 4.925490947641267e-06  # G Msun / c^3 [s]
 YRSID_SI = 31558149.763545595  # sidereal year [s]

@@ -1,7 +1,7 @@
 r"""Gravitational-wave energy fluxes of circular equatorial Kerr orbits.
 
 All fluxes are per unit (M2/M1)^2 in units of M1 (dimensionless). The orbit loses
-dE/dt = -q Edot and dL/dt = -q Edot / Omega (``physics.md`` sections 3-4).
+dE/dt = -q Edot and dL/dt = -q Edot / Omega (``docs/physics.md`` sections 3-4).
 
 Two models:
 
@@ -54,7 +54,7 @@ def edot_newtonian(a, r):
 
 @njit(cache=True)
 def edot_pn_ratio(a, r):
-    """Edot_PN / (32/5 v^10): 4PN infinity flux plus the leading horizon flux (physics.md s. 3)."""
+    """Edot_PN / (32/5 v^10): 4PN infinity flux plus the leading horizon flux (docs/physics.md s. 3)."""
     v = omega_phi(a, r) ** (1.0 / 3.0)
     pi = math.pi
     lv = math.log(v)

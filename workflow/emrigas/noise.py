@@ -1,6 +1,6 @@
 r"""LISA noise power spectral densities, per channel of the long-wavelength response.
 
-``physics.md`` section 7. The LISA Science Requirements Document (SciRD) analytic curve
+``docs/physics.md`` section 7. The LISA Science Requirements Document (SciRD) analytic curve
 
     S_n(f) = (10/3) [S_I(f) / (2 pi f)^4 + S_II] (1 + (f / 25 mHz)^2),
     S_I = 5.76e-48 (1 + (0.4 mHz / f)^2) s^-4 Hz^-1,   S_II = 3.6e-41 Hz^-1,

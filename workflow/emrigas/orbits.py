@@ -2,7 +2,7 @@ r"""Circular, equatorial, prograde Kerr geodesics (Bardeen, Press & Teukolsky 19
 
 Units G = c = M1 = 1: radius ``r`` is Boyer-Lindquist r / M1, the spin ``a`` is a / M1 in
 [0, 1), energies and angular momenta are per unit secondary mass M2, ``Omega`` is d phi / d t.
-Formulas: ``shared/reference/physics.md`` section 2.
+Formulas: ``docs/physics.md`` section 2.
 
 Scalar kernels are ``@njit`` so the trajectory right-hand side can call them; they also accept
 numpy arrays (numba compiles an array specialisation on first use).

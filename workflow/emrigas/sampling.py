@@ -364,16 +364,21 @@ def sample_with_edge_test(like, box, center, settings, edge, limits, checkpoint_
         box = widen(box, touched, edge["widen"], limits, center)
 
 
+SUMMARY_QUANTILES = {"q025": 0.025, "q05": 0.05, "q16": 0.16, "median": 0.5, "q84": 0.84,
+                     "q95": 0.95, "q975": 0.975}
+
+
 def weighted_summary(samples, weights, names, truth):
-    """Median, 5% and 95% (dynesty's weighted quantiles of the raw samples) per parameter,
-    and whether truth lies inside [5%, 95%]."""
+    """Per parameter the median and the 68%, 90% and 95% central intervals (dynesty's
+    weighted quantiles of the raw samples), and whether truth lies inside the 90% one."""
     from dynesty.utils import quantile
 
     out = {}
     for k, name in enumerate(names):
-        q05, q50, q95 = quantile(samples[:, k], [0.05, 0.5, 0.95], weights=weights)
-        out[name] = {"median": float(q50), "q05": float(q05), "q95": float(q95),
-                     "truth": float(truth[k]), "truth_in_90": bool(q05 <= truth[k] <= q95)}
+        q = quantile(samples[:, k], list(SUMMARY_QUANTILES.values()), weights=weights)
+        entry = {key: float(v) for key, v in zip(SUMMARY_QUANTILES, q)}
+        entry.update(truth=float(truth[k]), truth_in_90=bool(entry["q05"] <= truth[k] <= entry["q95"]))
+        out[name] = entry
     return out
 
 

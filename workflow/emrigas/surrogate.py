@@ -1,7 +1,7 @@
 r"""Seeded surrogate torque series standing in for the unpublished hydrodynamic ones.
 
 The torque series of Derdzinski et al. (2021) that the paper injects are not public
-(``physics.md`` section 5). This module draws **surrogate** series with the statistics the
+(``docs/physics.md`` section 5). This module draws **surrogate** series with the statistics the
 paper reports, so that the workflow runs end to end and can ingest the real series through the
 same table format (``torque_tables``) once someone supplies them. Every file it writes says
 ``source = surrogate``.

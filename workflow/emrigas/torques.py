@@ -1,6 +1,6 @@
 r"""Gas-disk torques on the secondary, per unit M2, in units G = c = M1 = 1.
 
-Sign convention (``physics.md`` section 4): a torque is dL/dt of the orbit. The Newtonian GW
+Sign convention (``docs/physics.md`` section 4): a torque is dL/dt of the orbit. The Newtonian GW
 torque Ldot_N(r) = -(32/5) q r^{-7/2} is negative, so the power-law template (paper Eq. 6)
 Ldot_env = A (r/10)^n Ldot_N has **A > 0 for inward migration** (angular momentum removed,
 faster inspiral) and **A < 0 for outward migration** (slower inspiral). The analytic Type I and
@@ -41,7 +41,7 @@ def amplitude_type_I(sigma0_si, mach, m1_msun):
     """Power-law amplitude A of the Type I torque at r = 10 M1 with Newtonian Omega.
 
     A_I = Sigma0 Mach^2 10^{4.5} G^2 M1 / ((32/5) c^4) for Sigma = Sigma0 (r/10)^{-1/2};
-    its slope is n = 4 (physics.md section 4).
+    its slope is n = 4 (docs/physics.md section 4).
     """
     return sigma_geometric(sigma0_si, m1_msun) * mach**2 * 10**4.5 / 6.4
 

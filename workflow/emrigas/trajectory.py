@@ -1,6 +1,6 @@
 r"""Adiabatic inspiral of a circular equatorial orbit under GW fluxes plus a disk torque.
 
-Equations (``physics.md`` section 4; t and r in units of M1, per unit M2):
+Equations (``docs/physics.md`` section 4; t and r in units of M1, per unit M2):
 
     dr/dt       = (Ldot_GW + Ldot_env) / (dL/dr),   Ldot_GW = -q Edot(a, r) / Omega,
     dPhi_phi/dt = Omega(a, r).

@@ -1,5 +1,5 @@
 r"""Augmented analytic kludge (AAK) waveform of a quasi-circular equatorial inspiral, with the
-long-wavelength two-channel LISA response (``physics.md`` section 6; Barack & Cutler 2004,
+long-wavelength two-channel LISA response (``docs/physics.md`` section 6; Barack & Cutler 2004,
 Chua, Moore & Gair 2017).
 
 For e = 0 only the n = 2 harmonic survives. With Omega from r(t) and the azimuthal phase

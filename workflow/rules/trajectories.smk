@@ -14,6 +14,7 @@ rule injection_trajectory:
         flux=FLUX,
         trajectory=TRAJECTORY,
         vacuum=False,
+        r0_half_digit=0.0,
     threads: 1
     resources:
         runtime=10,
@@ -40,6 +41,9 @@ rule vacuum_trajectory:
         flux=FLUX,
         trajectory=TRAJECTORY,
         vacuum=True,
+        # half a unit of the last digit the paper gives r0 with (the plunge claim's tolerance)
+        r0_half_digit=lambda wc: 0.5 * 10.0 ** -config["cases"][wc.case].get("paper", {}).get(
+            "r0_decimals", 12),
     threads: 1
     resources:
         runtime=10,
@@ -57,6 +61,7 @@ rule vacuum_trajectory:
 rule vacuum_plunge:
     input:
         trajectories=expand("results/{case}/vacuum/trajectory.nc", case=CASES),
+        injections=expand("results/{case}/injection/trajectory.nc", case=CASES),
         code=code("summarize_vacuum.py"),
     output:
         table="results/checks/vacuum_plunge.csv",

@@ -1,23 +1,35 @@
-"""Rule script: t_plunge / T_obs and total Phi_phi of every case's vacuum inspiral (CSV)."""
+"""Rule script: per case, when the vacuum inspiral from Table I's r0 plunges (and how much the
+rounding of r0 moves it), its total phase, and how the injection with its disk torque ends
+(CSV)."""
+
+import csv
 
 import xarray as xr
 
+from emrigas.constants import YRSID_SI
 from emrigas.io import rule_logging
 
 sm = snakemake  # noqa: F821
 log = rule_logging(sm)
 
-LO, HI = 0.98, 1.002  # the range Table I's r0 was chosen for (issue acceptance)
-rows = ["case,T_obs_yr,plunged,t_end_s,t_end_over_T_obs,Phi_phi_total_rad,r_end_M1,"
-        "plunged_within_0.98_1.002_T_obs"]
-for case, path in zip(sm.params.cases, sm.input.trajectories):
-    with xr.open_dataset(path) as ds:
-        at = ds.attrs
-        ratio = float(at["t_end_over_T_obs"])
-        total_phase = float(at["Phi_phi_end"]) - float(at["Phi0"])
-        ok = bool(at["plunged"]) and LO <= ratio <= HI
-        rows.append(f"{case},{at['T_obs']},{bool(at['plunged'])},{at['t_end_s']:.9e},{ratio:.6f},"
-                    f"{total_phase:.6f},{float(at['r_end']):.6f},{ok}")
-        log.info(rows[-1])
-with open(sm.output.table, "w") as fh:
-    fh.write("\n".join(rows) + "\n")
+rows = []
+for case, vac_path, inj_path in zip(sm.params.cases, sm.input.trajectories, sm.input.injections):
+    with xr.open_dataset(vac_path) as vac, xr.open_dataset(inj_path) as inj:
+        at, t_obs = vac.attrs, float(vac.attrs["T_obs"]) * YRSID_SI
+        half = float(at.get("r0_half_digit", 0.0))
+        rows.append({
+            "case": case, "T_obs_yr": at["T_obs"], "plunged": bool(at["plunged"]),
+            "t_end_s": f"{at['t_end_s']:.9e}", "t_end_over_T_obs": f"{at['t_end_over_T_obs']:.6f}",
+            "r0_half_digit": half,
+            "t_end_over_T_obs_r0_minus": f"{at.get('t_end_s_r0_minus', at['t_end_s']) / t_obs:.6f}",
+            "t_end_over_T_obs_r0_plus": f"{at.get('t_end_s_r0_plus', at['t_end_s']) / t_obs:.6f}",
+            "Phi_phi_total_rad": f"{float(at['Phi_phi_end']) - float(at['Phi0']):.6f}",
+            "r_end_M1": f"{float(at['r_end']):.6f}",
+            "injection_plunged": bool(inj.attrs["plunged"]),
+            "injection_t_end_over_T_obs": f"{inj.attrs['t_end_over_T_obs']:.6f}",
+            "injection_r_end_M1": f"{float(inj.attrs['r_end']):.6f}"})
+        log.info("%s", rows[-1])
+with open(sm.output.table, "w", newline="") as fh:
+    writer = csv.DictWriter(fh, fieldnames=list(rows[0]))
+    writer.writeheader()
+    writer.writerows(rows)
