@@ -72,9 +72,14 @@ likelihood:
 # reruns nothing.
 sampler:
   name: dynesty
+  # Measured on case1 vacuum and case2_analytic torque in the whitened boxes (notes of the
+  # inference issues): 8 slices per rslice move need 0.55x the calls of dynesty's default
+  # 3 + ndim = 15 with ln Z within its error and widths within the seed-to-seed scatter;
+  # 5 slices shift case2_analytic's A, n tails; 'single' bounds save nothing.
   nlive: 300
   bound: multi
   sample: rslice
+  walks: 8
   dlogz: 0.5
   checkpoint_every: 60
   seed: 1

@@ -8,7 +8,7 @@ import xarray as xr
 from scipy.interpolate import RectBivariateSpline
 
 from conftest import TABLE
-from emrigas.fluxes import (bspline2d, edot_newtonian, edot_pn, edot_pn_ratio, r_of_x, x_of_r)
+from emrigas.fluxes import edot_newtonian, edot_pn, edot_pn_ratio, r_of_x, tensor_ppoly, x_of_r
 from emrigas.orbits import omega_phi, r_isco
 
 
@@ -27,17 +27,30 @@ def test_x_coordinate_roundtrip():
         assert r_of_x(a, x_of_r(a, 12.3, 100.0), 100.0) == pytest.approx(12.3, rel=1e-13)
 
 
-def test_numba_bspline_equals_scipy():
-    """Exact-vs-fast: the numba tensor B-spline equals scipy's evaluation of the same spline."""
+def test_piecewise_polynomial_equals_the_scipy_spline(teukolsky):
+    """Exact-vs-fast: the numba piecewise polynomial the flux is evaluated with equals scipy's
+    evaluation of the spline it was built from, at random points of the table (a wrong
+    local coordinate, cell index or coefficient order in the conversion fails by O(1))."""
+    rng = np.random.default_rng(3)
+    a = rng.uniform(0.0, 0.95, 200)
+    r = np.array([r_of_x(ai, xi, 100.0) for ai, xi in zip(a, rng.uniform(0, 1, 200))])
+    from emrigas.fluxes import spin_coordinate
+
+    direct = teukolsky.spline.ev(spin_coordinate(a), [x_of_r(ai, ri, 100.0) for ai, ri in zip(a, r)])
+    ratio = teukolsky.edot(a, r) / np.array([edot_newtonian(ai, ri) for ai, ri in zip(a, r)])
+    assert np.max(np.abs(ratio / direct - 1)) < 1e-12
+    # and the conversion is exact for a spline of a known polynomial
     x = np.linspace(0, 1, 9)
     y = np.linspace(0, 2, 11)
-    z = np.sin(3 * x[:, None]) * np.cos(y[None, :]) + x[:, None] * y[None, :] ** 2
+    z = (1 + x[:, None] ** 3) * (2 - y[None, :] ** 5)
     sp = RectBivariateSpline(x, y, z, kx=5, ky=5, s=0)
-    tx, ty = sp.get_knots()
-    rng = np.random.default_rng(3)
-    for xi, yi in zip(rng.uniform(0, 1, 50), rng.uniform(0, 2, 50)):
-        assert bspline2d(tx, ty, sp.get_coeffs(), 5, 5, xi, yi) == pytest.approx(
-            float(sp.ev(xi, yi)), abs=1e-14)
+    ub, xb, pp = tensor_ppoly(sp, 5)
+    i, j = 3, 4
+    uu, xx = 0.3, 0.7
+    u = ub[i] + uu * (ub[i + 1] - ub[i])
+    v = xb[j] + xx * (xb[j + 1] - xb[j])
+    value = sum(pp[i, j, m, n] * uu**m * xx**n for m in range(6) for n in range(6))
+    assert value == pytest.approx((1 + u**3) * (2 - v**5), rel=1e-12)
 
 
 def test_table_provenance_and_convergence():

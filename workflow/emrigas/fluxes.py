@@ -8,7 +8,7 @@ Two models:
 * ``edot_pn``: the infinity flux to O(v^8) (Tagoshi, Shibata, Tanaka & Sasaki 1996) plus the
   leading horizon term; a test oracle at large r and the outer fallback.
 * ``FluxModel.from_table``: the table of ``resources/fluxes/`` (built by ``teukolsky.py``) as a
-  tensor-product quintic B-spline in (u, x), evaluated in numba. The tabulated quantity is the
+  tensor-product quintic spline in (u, x), held as a piecewise polynomial for numba. The tabulated quantity is the
   flux normalised by its Newtonian value 32/5 v^10 (v = Omega^{1/3}), an O(1) function;
   x = (r_isco^{-1/2} - r^{-1/2}) / (r_isco^{-1/2} - r_max^{-1/2}) maps the ISCO to 0 and the
   table's outer edge r_max to 1, and the spin enters as u = (1 - a)^{1/6}: r_isco(a) contains
@@ -94,134 +94,136 @@ def spin_coordinate(a):
 
 
 @njit(cache=True)
-def _bspline_basis(t, k, x, work):
-    """Non-zero B-spline basis values at x (Cox-de Boor) in work[:k+1]; returns the span.
-
-    ``work`` is caller-provided scratch of length 3 (k + 1), so the hot path allocates nothing.
-    """
-    n = t.size - k - 1
-    span = np.searchsorted(t, x, side="right") - 1
-    span = min(max(span, k), n - 1)
-    out = work[: k + 1]
-    left = work[k + 1: 2 * k + 2]
-    right = work[2 * k + 2: 3 * k + 3]
-    out[0] = 1.0
-    for j in range(1, k + 1):
-        left[j] = x - t[span + 1 - j]
-        right[j] = t[span + j] - x
-        saved = 0.0
-        for i in range(j):
-            tmp = out[i] / (right[i + 1] + left[j - i])
-            out[i] = saved + right[i + 1] * tmp
-            saved = left[j - i] * tmp
-        out[j] = saved
-    return span
+def _interval(breaks, x):
+    """i with breaks[i] <= x < breaks[i + 1] (clamped to the first and last interval), by
+    bisection (a third of numpy's searchsorted's cost in numba for ~25 breaks)."""
+    lo, hi = 0, breaks.size - 2
+    while lo < hi:
+        mid = (lo + hi + 1) // 2
+        if breaks[mid] <= x:
+            lo = mid
+        else:
+            hi = mid - 1
+    return lo
 
 
 @njit(cache=True)
-def bspline1d(t, c, k, x, work):
-    """B-spline s(x) of degree k with knots t and coefficients c."""
-    span = _bspline_basis(t, k, x, work)
-    s = 0.0
-    for q in range(k + 1):
-        s += work[q] * c[span - k + q]
-    return s
-
-
-@njit(cache=True)
-def spin_slice(tx, ty, c, kx, ky, u):
-    """Coefficients in y of the 2-D spline at fixed x = u: s(u, y) = bspline1d(ty, out, ky, y).
-
-    Along an inspiral the spin is constant, so the trajectory contracts the spin direction
-    once and evaluates a 1-D spline per right-hand side.
-    """
-    work = np.empty(3 * (kx + 1))
-    ix = _bspline_basis(tx, kx, u, work)
-    ny = ty.size - ky - 1
-    out = np.zeros(ny)
-    for p in range(kx + 1):
-        row = (ix - kx + p) * ny
-        for q in range(ny):
-            out[q] += work[p] * c[row + q]
-    return out
-
-
-@njit(cache=True)
-def bspline2d(tx, ty, c, kx, ky, x, y):
-    """Tensor-product B-spline s(x, y) with coefficients c (flattened as scipy's tck)."""
-    work = np.empty(3 * (ky + 1))
-    return bspline1d(ty, spin_slice(tx, ty, c, kx, ky, x), ky, y, work)
-
-
-@njit(cache=True)
-def flux_at_spin(a, kind, tx, ty, c, k, r_max):
-    """Precompute what ``edot_at_spin`` needs for one spin: the ratio's spline coefficients in
-    x, and ``pre`` = (table - 4PN offset at r_max, r_isco^-1/2, r_max^-1/2). Zeros for PN."""
+def flux_at_spin(a, kind, ub, xb, pp, r_max):
+    """Precompute what ``edot_at_spin`` needs for one spin: the ratio's piecewise polynomial
+    in x (``pp`` contracted at this spin: per x interval the coefficients of the local
+    coordinate's powers), and ``pre`` = (table - 4PN offset at r_max, r_isco^-1/2,
+    r_max^-1/2). Zeros for PN."""
     pre = np.zeros(3)
     if kind == FLUX_PN:
-        return np.zeros(1), pre
-    cx = spin_slice(tx, ty, c, k, k, spin_coordinate(a))
-    work = np.empty(3 * (k + 1))
-    pre[0] = bspline1d(ty, cx, k, 1.0, work) - edot_pn_ratio(a, r_max)
+        return np.zeros((1, 1)), pre
+    u = spin_coordinate(a)
+    iu = _interval(ub, u)
+    uu = (u - ub[iu]) / (ub[iu + 1] - ub[iu])
+    n_x, deg = pp.shape[1], pp.shape[2]
+    cx = np.zeros((n_x, deg))
+    w = 1.0
+    for m in range(deg):
+        cx += w * pp[iu, :, m, :]
+        w *= uu
+    last = 0.0
+    for n in range(deg):
+        last += cx[n_x - 1, n]
+    pre[0] = last - edot_pn_ratio(a, r_max)
     pre[1] = 1.0 / np.sqrt(r_isco(a))
     pre[2] = 1.0 / np.sqrt(r_max)
     return cx, pre
 
 
 @njit(cache=True)
-def edot_at_spin(a, r, kind, ty, cx, k, r_max, pre, work):
-    """Total flux Edot_inf + Edot_hor per unit (M2/M1)^2 from a ``flux_at_spin`` slice.
+def edot_and_omega(a, r, kind, xb, cx, r_max, pre):
+    """(total flux Edot_inf + Edot_hor per unit (M2/M1)^2, Omega [1/M1]) at radius r from a
+    ``flux_at_spin`` slice, sharing one square root (the inspiral's hot path).
 
     For r > r_max: 4PN plus the table-minus-PN offset at r_max decaying as (r_max / r)^{9/2}.
     """
+    sr = math.sqrt(r)
+    om = 1.0 / (r * sr + a)
     if kind == FLUX_PN:
-        return edot_pn(a, r)
+        return edot_pn(a, r), om
     if r <= r_max:
-        x = (pre[1] - 1.0 / np.sqrt(r)) / (pre[1] - pre[2])
-        ratio = bspline1d(ty, cx, k, x, work)
+        x = (pre[1] - 1.0 / sr) / (pre[1] - pre[2])
+        j = _interval(xb, x)
+        xx = (x - xb[j]) / (xb[j + 1] - xb[j])
+        ratio = 0.0
+        for n in range(cx.shape[1] - 1, -1, -1):
+            ratio = ratio * xx + cx[j, n]
     else:
         ratio = edot_pn_ratio(a, r) + pre[0] * (r_max / r) ** 4.5
-    return edot_newtonian(a, r) * ratio
+    om3 = om * om * om
+    return 6.4 * om3 * np.cbrt(om) * ratio, om  # 32/5 v^10 = 32/5 Omega^(10/3)
 
 
 @njit(cache=True)
-def edot_total(a, r, kind, tx, ty, c, k, r_max):
+def edot_at_spin(a, r, kind, xb, cx, r_max, pre):
+    """Total flux Edot_inf + Edot_hor per unit (M2/M1)^2 from a ``flux_at_spin`` slice."""
+    return edot_and_omega(a, r, kind, xb, cx, r_max, pre)[0]
+
+
+@njit(cache=True)
+def edot_total(a, r, kind, ub, xb, pp, r_max):
     """Total energy flux Edot_inf + Edot_hor per unit (M2/M1)^2 for flux model ``kind``
-    (FLUX_PN or FLUX_TEUKOLSKY; (tx, ty, c, k, r_max) describe the table spline in (u, x))."""
-    cx, pre = flux_at_spin(a, kind, tx, ty, c, k, r_max)
-    return edot_at_spin(a, r, kind, ty, cx, k, r_max, pre, np.empty(3 * (k + 1)))
+    (FLUX_PN or FLUX_TEUKOLSKY; (ub, xb, pp, r_max): the table as a piecewise polynomial)."""
+    cx, pre = flux_at_spin(a, kind, ub, xb, pp, r_max)
+    return edot_at_spin(a, r, kind, xb, cx, r_max, pre)
 
 
 @njit(cache=True)
-def _edot_array(a, r, kind, tx, ty, c, k, r_max):
+def _edot_array(a, r, kind, ub, xb, pp, r_max):
     out = np.empty(r.size)
     for i in range(r.size):
-        out[i] = edot_total(a[i], r[i], kind, tx, ty, c, k, r_max)
+        out[i] = edot_total(a[i], r[i], kind, ub, xb, pp, r_max)
     return out
+
+
+def tensor_ppoly(spline, degree):
+    """A 2-D scipy spline as a tensor piecewise polynomial: (breaks in the first coordinate,
+    breaks in the second, pp) with pp[i, j, m, n] the coefficient of uu^m xx^n on cell
+    (i, j), uu and xx the local coordinates scaled to [0, 1]. Each cell's polynomial is
+    recovered exactly from degree + 1 Chebyshev points per direction."""
+    tx, ty = spline.get_knots()
+    ub, xb = np.unique(tx), np.unique(ty)
+    nodes = 0.5 * (1.0 - np.cos(np.pi * (np.arange(degree + 1) + 0.5) / (degree + 1)))
+    inv = np.linalg.inv(np.vander(nodes, degree + 1, increasing=True))
+    pp = np.empty((ub.size - 1, xb.size - 1, degree + 1, degree + 1))
+    for i in range(ub.size - 1):
+        uu = ub[i] + (ub[i + 1] - ub[i]) * nodes
+        for j in range(xb.size - 1):
+            xx = xb[j] + (xb[j + 1] - xb[j]) * nodes
+            values = spline(uu, xx)  # (u node, x node)
+            pp[i, j] = inv @ values @ inv.T
+    return ub, xb, np.ascontiguousarray(pp)
 
 
 class FluxModel:
     """A GW flux model usable from numba kernels (``.args``) and from Python (``.edot``).
 
     ``FluxModel.pn()`` is the 4PN series. ``FluxModel.from_table(path)`` reads the Teukolsky
-    table (netCDF written by the ``flux_table`` rule) and fits a quintic interpolating spline
-    to Edot / Edot_N on its grid in (u, x); ``component`` picks ``total`` (what the inspiral uses)
-    or ``inf`` (the flux to infinity alone, for checks against published values).
+    table (netCDF written by the ``flux_table`` rule), fits a quintic interpolating spline to
+    Edot / Edot_N on its grid in (u, x) and holds it as a tensor piecewise polynomial
+    (``tensor_ppoly``: the same function, evaluated with one Horner scheme per call);
+    ``component`` picks ``total`` (what the inspiral uses) or ``inf`` (the flux to infinity
+    alone, for checks against published values).
     """
 
     DEGREE = 5
 
-    def __init__(self, kind, tx, ty, c, r_max, source, spin_range=(0.0, 0.9999)):
+    def __init__(self, kind, ub, xb, pp, r_max, source, spin_range=(0.0, 0.9999), spline=None):
         self.kind = kind
         self.spin_range = tuple(float(s) for s in spin_range)  # where the model is valid
-        self.tx, self.ty, self.c = tx, ty, c
+        self.ub, self.xb, self.pp = ub, xb, pp
         self.r_max = float(r_max)
         self.source = source
+        self.spline = spline  # the scipy spline the piecewise polynomial represents
 
     @classmethod
     def pn(cls):
-        dummy = np.zeros(12)
-        return cls(FLUX_PN, dummy, dummy, dummy, np.inf, "4PN (Tagoshi et al. 1996)")
+        return cls(FLUX_PN, np.zeros(2), np.zeros(2), np.zeros((1, 1, 1, 1)), np.inf,
+                   "4PN (Tagoshi et al. 1996)")
 
     @classmethod
     def from_table(cls, path, component="total"):
@@ -239,15 +241,14 @@ class FluxModel:
         # u decreases with a: flip to ascending order
         u = spin_coordinate(spins)[::-1]
         spline = RectBivariateSpline(u, xs, ratio[::-1], kx=cls.DEGREE, ky=cls.DEGREE, s=0)
-        tx, ty = spline.get_knots()  # full knot vectors, boundary knots repeated k + 1 times
-        c = np.ascontiguousarray(spline.get_coeffs())
-        return cls(FLUX_TEUKOLSKY, tx, ty, c, r_max, f"Teukolsky table {path}",
-                   (spins.min(), spins.max()))
+        ub, xb, pp = tensor_ppoly(spline, cls.DEGREE)
+        return cls(FLUX_TEUKOLSKY, ub, xb, pp, r_max, f"Teukolsky table {path}",
+                   (spins.min(), spins.max()), spline)
 
     @property
     def args(self):
         """Positional arguments after (a, r) of ``edot_total``."""
-        return (self.kind, self.tx, self.ty, self.c, self.DEGREE, self.r_max)
+        return (self.kind, self.ub, self.xb, self.pp, self.r_max)
 
     def edot(self, a, r):
         """Flux at spin(s) ``a`` and radius(-ii) ``r`` [M1]; broadcasts."""

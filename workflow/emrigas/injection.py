@@ -16,7 +16,7 @@ from .constants import GPC_S, MTSUN_SI, YRSID_SI
 from .inner_products import (channel_spectra, gauss_legendre, snr_envelope, spectral_product,
                              tukey_weight)
 from .noise import CURVES, NoiseModel, psd_value
-from .waveform import aak_waveform, envelope_node, envelope_power, inclination
+from .waveform import aak_waveform, envelope_node, envelope_power, sky_frame
 
 
 def time_grid(case, dt_s):
@@ -126,14 +126,13 @@ def data_node(t, data):
 @njit(cache=True)
 def envelope_grid(t, r, a, m1_s, m2_over_d, ang):
     """Envelopes H_I, H_II, Doppler phase and f_gw of an inspiral r(t) on its time grid."""
-    ln = inclination(ang[0], ang[1], ang[2], ang[3])
+    sky = sky_frame(ang[0], ang[1], ang[2], ang[3])
     e1 = np.empty(t.size, np.complex128)
     e2 = np.empty(t.size, np.complex128)
     dop, freq = np.empty(t.size), np.empty(t.size)
     for i in range(t.size):
         om = 1.0 / (r[i] * math.sqrt(r[i]) + a)
-        e1[i], e2[i], dop[i], freq[i] = envelope_node(t[i], om, m1_s, m2_over_d, ln, ang[0],
-                                                      ang[1], ang[2], ang[3])
+        e1[i], e2[i], dop[i], freq[i] = envelope_node(t[i], om, m1_s, m2_over_d, sky)
     return e1, e2, dop, freq
 
 

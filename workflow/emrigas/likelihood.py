@@ -26,23 +26,22 @@ from .injection import InjectionData, channels, data_node
 from .inner_products import gauss_legendre, inner_product_fft, tukey_weight
 from .noise import noise_from_config, psd_value
 from .orbits import dL_dr, r_isco
-from .parameters import MAX_TORQUE_RATIO, case_parameters, in_domain, physical
+from .parameters import MAX_TORQUE_RATIO, case_parameters, domain_ok, in_domain, physical
 from .torques import POWER_LAW, TorqueModel
 from .trajectory import integrate_inspiral, tolerances, torques_at
-from .waveform import envelope_node, inclination
+from .waveform import envelope_node, sky_frame
 
 
 @njit(cache=True)
-def _panel_nodes(r_top, r_bot, x, a, q, flux, cx, pre, work, tp, tb, tc, g1, om):
+def _panel_nodes(r_top, r_bot, x, a, q, flux, cx, pre, tp, tb, tc, g1, om):
     """Fill g1 with -dt/dr [M1/M1] and om with Omega [1/M1] at the panel's Gauss nodes in r;
     False where the template is outside its regime: |Ldot_env| > MAX_TORQUE_RATIO |Ldot_GW|
     (the perturbative, GW-driven inspiral the template and this quadrature assume)."""
-    fk, _, ty, _, k, r_max = flux
+    fk, _, xb, _, r_max = flux
     half, mid = 0.5 * (r_top - r_bot), 0.5 * (r_top + r_bot)
     for j in range(x.size):
         r = mid + half * x[j]
-        gw, env, om[j] = torques_at(r, a, q, fk, ty, cx, k, r_max, pre, work, POWER_LAW, tp,
-                                    tb, tc)
+        gw, env, om[j] = torques_at(r, a, q, fk, xb, cx, r_max, pre, POWER_LAW, tp, tb, tc)
         if not abs(env) <= MAX_TORQUE_RATIO * abs(gw):
             return False
         g1[j] = -dL_dr(a, r) / (gw + env)
@@ -83,8 +82,28 @@ def _split_point(g1, coef, half, t_top, tau):
 
 
 @njit(cache=True)
-def _fast_terms(m1_msun, q, a, r0, phi0, d_gpc, ang, amp, n_pl, r_stop, layout, flux, quad,
-                noise, data):
+def _resample_panel(values, coef, x, lo):
+    """A panel's node values re-sampled at the Gauss nodes of its part [lo, 1] (in its own
+    coordinate), through the Legendre series of its interpolant: the values of a smooth
+    integrand at the new nodes to the quadrature's own accuracy, without new evaluations."""
+    a = coef @ values
+    nq = x.size
+    out = np.empty(nq)
+    p = np.empty(nq + 1)
+    for j in range(nq):
+        xx = lo + (1.0 - lo) * 0.5 * (x[j] + 1.0)
+        p[0], p[1] = 1.0, xx
+        for m in range(1, nq - 1):
+            p[m + 1] = ((2 * m + 1) * xx * p[m] - m * p[m - 1]) / (m + 1)
+        total = 0.0
+        for m in range(nq):
+            total += a[m] * p[m]
+        out[j] = total
+    return out
+
+
+@njit(cache=True)
+def _fast_terms(theta, r_stop, layout, flux, quad, noise, data):
     """(<d|h>, <h|h>) by envelope integration over Gauss nodes in r of the template inspiral.
 
     Bundles: ``layout`` = (cuts, t_w, taper, bounds): the template's t(r) and Phi(r) are
@@ -94,17 +113,18 @@ def _fast_terms(m1_msun, q, a, r0, phi0, d_gpc, ang, amp, n_pl, r_stop, layout, 
     and last T_obs) is split there, so that no integrand has a kink or jump inside a panel;
     the integrand carries the window squared, as the FFT reference does. ``flux`` =
     ``FluxModel.args``; ``quad`` = ``gauss_legendre``; ``noise`` = ``NoiseModel.kernel_args``;
-    ``data`` = ``InjectionData.kernel_args``. Returns (nan, nan) if the orbit does not shrink.
+    ``data`` = ``InjectionData.kernel_args``. Returns (nan, nan) outside the template's regime.
     """
     cuts, t_w, taper, bounds = layout
     x, w, jmat, coef = quad
     noise_code, t_obs_yr = noise
     d_end = data[7]
+    m1_msun, q = math.exp(theta[0]), math.exp(theta[1] - theta[0])
+    a, r0, phi0, d_gpc, amp, n_pl = theta[2], theta[3], theta[4], theta[5], theta[10], theta[11]
+    sky = sky_frame(math.acos(theta[6]), theta[7], math.acos(theta[8]), theta[9])
     m1_s = m1_msun * MTSUN_SI
     m2_over_d = q * m1_s / (d_gpc * GPC_S)
-    ln = inclination(ang[0], ang[1], ang[2], ang[3])
-    cx, pre = flux_at_spin(a, flux[0], flux[1], flux[2], flux[3], flux[4], flux[5])
-    work = np.empty(3 * (flux[4] + 1))
+    cx, pre = flux_at_spin(a, flux[0], flux[1], flux[2], flux[3], flux[4])
     tp = np.array([amp, n_pl, 0.0, 0.0])
     tb = np.zeros(2)
     tc = np.zeros((4, 1))
@@ -118,22 +138,21 @@ def _fast_terms(m1_msun, q, a, r0, phi0, d_gpc, ang, amp, n_pl, r_stop, layout, 
     icut = 0
     while True:
         r_bot = bounds[ib] if ib < bounds.size and bounds[ib] > r_stop else r_stop
-        if not _panel_nodes(r_top, r_bot, x, a, q, flux, cx, pre, work, tp, tb, tc, g1, om):
+        if not _panel_nodes(r_top, r_bot, x, a, q, flux, cx, pre, tp, tb, tc, g1, om):
             return np.nan, np.nan
         half = 0.5 * (r_top - r_bot)
         split = t_top + half * (w @ g1) > cuts[icut] / m1_s
         if split:  # end the panel where t reaches the cut; the next panel starts there
-            r_bot = 0.5 * (r_top + r_bot) + half * _split_point(g1, coef, half, t_top,
-                                                                 cuts[icut] / m1_s)
+            x_cut = _split_point(g1, coef, half, t_top, cuts[icut] / m1_s)
+            r_bot = 0.5 * (r_top + r_bot) + half * x_cut
             half = 0.5 * (r_top - r_bot)
-            _panel_nodes(r_top, r_bot, x, a, q, flux, cx, pre, work, tp, tb, tc, g1, om)
+            g1[:], om[:] = _resample_panel(g1, coef, x, x_cut), _resample_panel(om, coef, x, x_cut)
         g2[:] = g1 * om
         t_nodes = t_top + half * (jmat @ g1)
         phi_nodes = phi_top + half * (jmat @ g2)
         for j in range(nq):
             t_s = t_nodes[j] * m1_s
-            e1, e2, doppler, f = envelope_node(t_s, om[j], m1_s, m2_over_d, ln, ang[0], ang[1],
-                                               ang[2], ang[3])
+            e1, e2, doppler, f = envelope_node(t_s, om[j], m1_s, m2_over_d, sky)
             wt = half * w[j] * g1[j] * m1_s * tukey_weight(t_s, t_w, taper) ** 2  # dt [s]
             hh += wt * (abs(e1) ** 2 + abs(e2) ** 2) / psd_value(f, noise_code, t_obs_yr)
             if t_s < d_end:
@@ -156,39 +175,51 @@ def _fast_terms(m1_msun, q, a, r0, phi0, d_gpc, ang, amp, n_pl, r_stop, layout, 
     return dh, hh
 
 
+@njit(cache=True)
+def _fast_lnl(theta, domain, dd, layout, flux, quad, noise, data):
+    """ln L at theta, or -inf outside the domain (``domain`` = (spin_lo, spin_hi,
+    stop_offset)) or the torque regime; +inf (counted as a failure, then -inf) where the
+    quadrature fails (|d - h|^2 < 0)."""
+    if not domain_ok(theta, domain[0], domain[1], domain[2]):
+        return -np.inf
+    dh, hh = _fast_terms(theta, r_isco(theta[2]) + domain[2], layout, flux, quad, noise, data)
+    if not math.isfinite(dh):
+        return -np.inf
+    resid = dd - 2.0 * dh + hh
+    if resid < -1e-6 * (dd + hh):
+        return np.inf
+    return -0.5 * resid
+
+
 class FastLikelihood:
     """ln L(theta) = -<d - h|d - h> / 2 over ``PARAMETERS`` for noise-free ``InjectionData``
-    (``_fast_terms``); -inf outside the domain, where the torque leaves the template's regime,
-    or if the quadrature fails (|d - h|^2 < 0; counted in ``n_failed``)."""
+    (``_fast_terms``), in one compiled call; -inf outside the domain, where the torque leaves
+    the template's regime, or if the quadrature fails (|d - h|^2 < 0; counted in
+    ``n_failed``)."""
 
     def __init__(self, data, flux, stop_offset, nq=12):
         self.data, self.flux, self.stop_offset = data, flux, float(stop_offset)
         self.quad = gauss_legendre(nq)
-        self.layout = (data.cuts, data.t_w, data.taper, data.bounds)
+        self.args = ((float(flux.spin_range[0]), float(flux.spin_range[1]), self.stop_offset),
+                     float(data.dd), (data.cuts, float(data.t_w), float(data.taper), data.bounds),
+                     flux.args, self.quad, data.noise.kernel_args, data.kernel_args)
         self.n_calls = self.n_failed = 0
 
     def terms(self, theta):
         """(<d|d>, <d|h>, <h|h>) at theta (nan where undefined)."""
-        m1, q, a, r0, phi0, d, th_s, ph_s, th_k, ph_k, amp, n = physical(theta)
-        ang = np.array([th_s, ph_s, th_k, ph_k])
-        dat = self.data
-        dh, hh = _fast_terms(m1, q, a, r0, phi0, d, ang, amp, n, r_isco(a) + self.stop_offset,
-                             self.layout, self.flux.args, self.quad, dat.noise.kernel_args,
-                             dat.kernel_args)
-        return dat.dd, dh, hh
+        _, dd, layout, flux, quad, noise, data = self.args
+        theta = np.asarray(theta, float)
+        dh, hh = _fast_terms(theta, r_isco(theta[2]) + self.stop_offset, layout, flux, quad,
+                             noise, data)
+        return dd, dh, hh
 
     def __call__(self, theta):
         self.n_calls += 1
-        if not in_domain(theta, self.flux.spin_range, self.stop_offset):
-            return -np.inf
-        dd, dh, hh = self.terms(theta)
-        if not np.isfinite(dh):
-            return -np.inf
-        resid = dd - 2.0 * dh + hh
-        if resid < -1e-6 * (dd + hh):  # |d - h|^2 < 0: the quadrature has failed
+        value = _fast_lnl(np.asarray(theta, float), *self.args)
+        if value == np.inf:
             self.n_failed += 1
             return -np.inf
-        return -0.5 * resid
+        return value
 
 
 def within_torque_regime(theta, flux, stop_offset, n_radii=256):

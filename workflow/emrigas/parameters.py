@@ -14,6 +14,7 @@ inside the flux table, r0 outside the stopping radius r_isco(a) + stop_offset, D
 import math
 
 import numpy as np
+from numba import njit
 
 from .orbits import r_isco
 
@@ -59,18 +60,27 @@ def case_at(case, theta):
                 theta_K=th_k, phi_K=ph_k)
 
 
+@njit(cache=True)
+def domain_ok(theta, spin_lo, spin_hi, stop_offset):
+    """``in_domain`` for numba kernels (theta: a float64 array of 12)."""
+    for v in theta:
+        if not math.isfinite(v):
+            return False
+    m1, q = math.exp(theta[0]), math.exp(theta[1] - theta[0])
+    a = theta[2]
+    return (M1_RANGE_MSUN[0] <= m1 <= M1_RANGE_MSUN[1] and Q_RANGE[0] <= q <= Q_RANGE[1]
+            and spin_lo <= a <= spin_hi and a < 1.0 and theta[3] > r_isco(a) + stop_offset
+            and theta[5] > 0.0 and abs(theta[6]) <= 1.0 and abs(theta[8]) <= 1.0)
+
+
 def in_domain(theta, spin_range, stop_offset):
     """False where the template is undefined: a outside ``spin_range`` or [0, 1), r0 at or
     inside r_isco(a) + stop_offset, masses outside ``M1_RANGE_MSUN`` / ``Q_RANGE``, D_L <= 0,
     |cos theta| > 1, or non-finite values."""
     theta = np.asarray(theta, float)
-    if theta.shape != (12,) or not np.all(np.isfinite(theta)):
+    if theta.shape != (12,):
         return False
-    m1, q = math.exp(theta[0]), math.exp(theta[1] - theta[0])
-    return bool(M1_RANGE_MSUN[0] <= m1 <= M1_RANGE_MSUN[1] and Q_RANGE[0] <= q <= Q_RANGE[1]
-                and spin_range[0] <= theta[2] <= spin_range[1] and theta[2] < 1.0
-                and theta[3] > r_isco(theta[2]) + stop_offset and theta[5] > 0.0
-                and abs(theta[6]) <= 1.0 and abs(theta[8]) <= 1.0)
+    return bool(domain_ok(theta, float(spin_range[0]), float(spin_range[1]), float(stop_offset)))
 
 
 def physical_limits(spin_range, reference_prior=None):

@@ -221,6 +221,12 @@ class Posterior:
     def __init__(self, like, box):
         self.like, self.box = like, box
         self.lo, self.width = box.lower, box.upper - box.lower
+        self.nw = len(box.white)
+        self.basis_t = np.ascontiguousarray(box.basis.T)
+        self.direct = np.array(box.direct, int)
+        self.limit_index = np.array([PARAMETERS.index(n) for n, _, _ in box.limits], int)
+        self.limit_lo = np.array([lo for _, lo, _ in box.limits])
+        self.limit_hi = np.array([hi for _, _, hi in box.limits])
 
     @property
     def ndim(self):
@@ -230,8 +236,10 @@ class Posterior:
         return self.lo + u * self.width
 
     def loglike(self, x):
-        theta = self.box.theta(x)[0]
-        if not self.box.inside_limits(theta):
+        theta = self.box.center + x[:self.nw] @ self.basis_t
+        theta[self.direct] = x[self.nw:]
+        lim = theta[self.limit_index]
+        if np.any(lim < self.limit_lo) or np.any(lim > self.limit_hi):
             return -np.inf
         return self.like(theta)
 
@@ -272,7 +280,7 @@ def run(post, settings, checkpoint, seed=0, checkpoint_every=60.0, log=None):
             rstate=np.random.default_rng(seed), **kw)
     sampler.run_nested(dlogz=settings["dlogz"], maxcall=maxcall, checkpoint_file=checkpoint,
                        checkpoint_every=checkpoint_every, resume=resumed, print_progress=True,
-                       print_func=ProgressLog(log, settings["dlogz"], checkpoint_every))
+                       print_func=ProgressLog(log, settings["dlogz"], checkpoint))
     res = sampler.results
     info = {"wall_time_s": time.perf_counter() - t0, "resumed": resumed,
             "n_likelihood_calls": int(np.sum(res["ncall"]))}
@@ -281,13 +289,13 @@ def run(post, settings, checkpoint, seed=0, checkpoint_every=60.0, log=None):
 
 class ProgressLog:
     """dynesty print_func: a line to the rule's log every ``every_s`` seconds with what is
-    left to do, estimated from the recent rate at which dlogz falls, and a line whenever a
-    checkpoint is due."""
+    left to do, estimated from the recent rate at which ln(dlogz) falls with iterations and
+    the calls per second, and a line for every checkpoint dynesty has written."""
 
-    def __init__(self, log, dlogz_stop, checkpoint_every, every_s=10.0):
-        self.log, self.stop, self.every = log, dlogz_stop, every_s
-        self.checkpoint_every = checkpoint_every
-        self.t0 = self.last = self.last_ck = time.perf_counter()
+    def __init__(self, log, dlogz_stop, checkpoint, every_s=10.0):
+        self.log, self.stop, self.every, self.checkpoint = log, dlogz_stop, every_s, checkpoint
+        self.t0 = self.last = time.perf_counter()
+        self.last_ck = os.path.getmtime(checkpoint) if os.path.exists(checkpoint) else None
         self.history = []
 
     def __call__(self, results, niter, ncall, dlogz=None, add_live_it=None, **_):
@@ -310,9 +318,11 @@ class ProgressLog:
         self.log.info("iteration %d, %d calls (%.0f/s), ln L* %.3f, ln Z %.3f, "
                       "dlogz %.3g (stop at %.3g)%s", niter, ncall, rate, results.loglstar,
                       results.logz, delta, self.stop, eta)
-        if now - self.last_ck >= self.checkpoint_every:
-            self.last_ck = now
-            self.log.info("checkpoint written (every %.0f s)", self.checkpoint_every)
+        if os.path.exists(self.checkpoint):
+            mtime = os.path.getmtime(self.checkpoint)
+            if mtime != self.last_ck:
+                self.last_ck = mtime
+                self.log.info("checkpoint written: %s (iteration %d)", self.checkpoint, niter)
 
 
 def checkpoint_for(directory, round_index, run_digest, log=None):

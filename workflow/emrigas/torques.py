@@ -54,8 +54,8 @@ def ldot_newtonian(q, r):
 
 @njit(cache=True)
 def ldot_power_law(amp, n, q, r):
-    """Power-law template torque, paper Eq. 6: A (r/10)^n Ldot_N(r)."""
-    return amp * (r / 10.0) ** n * ldot_newtonian(q, r)
+    """Power-law template torque, paper Eq. 6: A (r/10)^n Ldot_N(r) (one log, one exp)."""
+    return -6.4 * q * amp * np.exp(n * np.log(0.1 * r) - 3.5 * np.log(r))
 
 
 @njit(cache=True)

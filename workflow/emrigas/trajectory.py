@@ -24,8 +24,8 @@ from numba import njit
 from scipy.integrate._ivp import dop853_coefficients as _dop
 
 from .constants import MTSUN_SI, YRSID_SI
-from .fluxes import edot_at_spin, flux_at_spin
-from .orbits import dL_dr, omega_phi, r_isco
+from .fluxes import edot_and_omega, flux_at_spin
+from .orbits import dL_dr, r_isco
 from .torques import ldot_env
 
 _NS = _dop.N_STAGES  # 12 stages, 13th is the FSAL derivative
@@ -42,17 +42,17 @@ STATUS_MAX_STEPS = 2
 
 
 @njit(cache=True)
-def torques_at(r, a, q, fk, ty, cx, k, r_max, pre, work, tk, tp, tb, tc):
+def torques_at(r, a, q, fk, xb, cx, r_max, pre, tk, tp, tb, tc):
     """(Ldot_GW, Ldot_env, Omega) per unit M2 at radius r [M1]; flux from ``flux_at_spin``."""
-    om = omega_phi(a, r)
-    ldot_gw = -q * edot_at_spin(a, r, fk, ty, cx, k, r_max, pre, work) / om
+    edot, om = edot_and_omega(a, r, fk, xb, cx, r_max, pre)
+    ldot_gw = -q * edot / om
     return ldot_gw, ldot_env(a, r, q, tk, tp, tb, tc), om
 
 
 @njit(cache=True)
-def rhs(r, a, q, fk, ty, cx, k, r_max, pre, work, tk, tp, tb, tc):
+def rhs(r, a, q, fk, xb, cx, r_max, pre, tk, tp, tb, tc):
     """(dr/dt, dPhi_phi/dt) of the inspiral at radius r [M1] (the equations above)."""
-    gw, env, om = torques_at(r, a, q, fk, ty, cx, k, r_max, pre, work, tk, tp, tb, tc)
+    gw, env, om = torques_at(r, a, q, fk, xb, cx, r_max, pre, tk, tp, tb, tc)
     return (gw + env) / dL_dr(a, r), om
 
 
@@ -94,7 +94,7 @@ def _dense_coef_slope(coef, x):
 
 @njit(cache=True)
 def _integrate(r0, phi0, t_max, r_stop, rtol, atol_r, atol_phi, max_steps, t_out,
-               a, q, fk, tx, ty, c, k, r_max, tk, tp, tb, tc):
+               a, q, fk, ub, xb, pp, r_max, tk, tp, tb, tc):
     n_out = t_out.size
     r_out = np.full(n_out, np.nan)
     p_out = np.full(n_out, np.nan)
@@ -105,9 +105,8 @@ def _integrate(r0, phi0, t_max, r_stop, rtol, atol_r, atol_phi, max_steps, t_out
     ys = np.empty(2)
     atol = np.array([atol_r, atol_phi])
     t = 0.0
-    cx, pre = flux_at_spin(a, fk, tx, ty, c, k, r_max)
-    work = np.empty(3 * (k + 1))
-    K[0, 0], K[0, 1] = rhs(y[0], a, q, fk, ty, cx, k, r_max, pre, work, tk, tp, tb, tc)
+    cx, pre = flux_at_spin(a, fk, ub, xb, pp, r_max)
+    K[0, 0], K[0, 1] = rhs(y[0], a, q, fk, xb, cx, r_max, pre, tk, tp, tb, tc)
     h = min(1e-3 * abs(r0 / K[0, 0]), 0.1 * t_max)
     if not (np.isfinite(h) and h > 0.0):  # undefined right-hand side at r0
         return (r_out, p_out, 0.0, r0, phi0, STATUS_MAX_STEPS, 0, np.empty(0), np.empty(0),
@@ -130,11 +129,11 @@ def _integrate(r0, phi0, t_max, r_stop, rtol, atol_r, atol_phi, max_steps, t_out
             ys[:] = y
             for m in range(s):
                 ys += h * _A[s, m] * K[m]
-            K[s, 0], K[s, 1] = rhs(ys[0], a, q, fk, ty, cx, k, r_max, pre, work, tk, tp, tb, tc)
+            K[s, 0], K[s, 1] = rhs(ys[0], a, q, fk, xb, cx, r_max, pre, tk, tp, tb, tc)
         y_new[:] = y
         for m in range(_NS):
             y_new += h * _B[m] * K[m]
-        K[_NS, 0], K[_NS, 1] = rhs(y_new[0], a, q, fk, ty, cx, k, r_max, pre, work, tk, tp, tb, tc)
+        K[_NS, 0], K[_NS, 1] = rhs(y_new[0], a, q, fk, xb, cx, r_max, pre, tk, tp, tb, tc)
         e5sq = 0.0
         e3sq = 0.0
         for comp in range(2):
@@ -164,7 +163,7 @@ def _integrate(r0, phi0, t_max, r_stop, rtol, atol_r, atol_phi, max_steps, t_out
             ys[:] = y
             for m in range(s):
                 ys += h * _A[s, m] * K[m]
-            K[s, 0], K[s, 1] = rhs(ys[0], a, q, fk, ty, cx, k, r_max, pre, work, tk, tp, tb, tc)
+            K[s, 0], K[s, 1] = rhs(ys[0], a, q, fk, xb, cx, r_max, pre, tk, tp, tb, tc)
         for comp in range(2):
             dy = y_new[comp] - y[comp]
             F[0, comp] = dy
@@ -435,12 +434,11 @@ def case_inspiral(case, flux, torque, traj_cfg):
 
 
 @njit(cache=True)
-def _drdt_array(r, a, q, fk, tx, ty, c, k, r_max, tk, tp, tb, tc):
-    cx, pre = flux_at_spin(a, fk, tx, ty, c, k, r_max)
-    work = np.empty(3 * (k + 1))
+def _drdt_array(r, a, q, fk, ub, xb, pp, r_max, tk, tp, tb, tc):
+    cx, pre = flux_at_spin(a, fk, ub, xb, pp, r_max)
     out = np.empty(r.size)
     for i in range(r.size):
-        out[i] = rhs(r[i], a, q, fk, ty, cx, k, r_max, pre, work, tk, tp, tb, tc)[0]
+        out[i] = rhs(r[i], a, q, fk, xb, cx, r_max, pre, tk, tp, tb, tc)[0]
     return out
 
 

@@ -37,43 +37,68 @@ def pattern_functions(cos_d, phi_d, psi):
 
 
 @njit(cache=True)
-def _antenna(t, theta_s, phi_s, theta_k, phi_k):
-    """Pattern functions (F+_I, Fx_I, F+_II, Fx_II) at time t [s] (Cutler 1998)."""
-    phibar = 2.0 * math.pi * t / YRSID_SI
+def sky_frame(theta_s, phi_s, theta_k, phi_k):
+    """The sky position's and spin's trigonometry that the response needs, once per source:
+    (cos, sin theta_S; cos, sin theta_K; cos, sin phi_S; cos, sin phi_K;
+    cos, sin (phi_K - phi_S); L.n)."""
     cs, ss = math.cos(theta_s), math.sin(theta_s)
     ck, sk = math.cos(theta_k), math.sin(theta_k)
-    cos_d = 0.5 * cs - 0.5 * SQRT3 * ss * math.cos(phibar - phi_s)
-    phi_d = phibar + math.atan2(0.5 * SQRT3 * cs + 0.5 * ss * math.cos(phibar - phi_s),
-                                ss * math.sin(phibar - phi_s))
-    psi_up = (0.5 * ck - 0.5 * SQRT3 * sk * math.cos(phibar - phi_k)
-              - cos_d * (ck * cs + sk * ss * math.cos(phi_k - phi_s)))
-    psi_dn = (0.5 * sk * ss * math.sin(phi_k - phi_s)
-              - 0.5 * SQRT3 * math.cos(phibar) * (ck * ss * math.sin(phi_s) - cs * sk * math.sin(phi_k))
-              - 0.5 * SQRT3 * math.sin(phibar) * (cs * sk * math.cos(phi_k) - ck * ss * math.cos(phi_s)))
-    psi = math.atan2(psi_up, psi_dn)
-    fp1, fx1 = pattern_functions(cos_d, phi_d, psi)
-    fp2, fx2 = pattern_functions(cos_d, phi_d - 0.25 * math.pi, psi)
+    cps, sps = math.cos(phi_s), math.sin(phi_s)
+    cpk, spk = math.cos(phi_k), math.sin(phi_k)
+    c_ks, s_ks = cpk * cps + spk * sps, spk * cps - cpk * sps
+    return np.array([cs, ss, ck, sk, cps, sps, cpk, spk, c_ks, s_ks, cs * ck + ss * sk * c_ks])
+
+
+@njit(cache=True)
+def antenna(t, sky):
+    """Pattern functions (F+_I, Fx_I, F+_II, Fx_II) at time t [s] (Cutler 1998) and
+    cos(phibar - phi_S), for a ``sky_frame``.
+
+    The detector azimuth phi_d = phibar + atan2(y, x) and the polarisation angle
+    psi = atan2(up, dn) enter only as cos and sin of 2 phi_d and 2 psi, which follow from
+    x, y, up, dn algebraically (cos 2 atan2(y, x) = (x^2 - y^2) / (x^2 + y^2), ...), and channel
+    II's phi_d - pi/4 turns (cos, sin) 2 phi_d into (sin, -cos): one sine and one cosine per
+    time instead of sixteen trigonometric calls.
+    """
+    cs, ss, ck, sk, cps, sps, cpk, spk, c_ks, s_ks = sky[:10]
+    phibar = 2.0 * math.pi * t / YRSID_SI
+    cb, sb = math.cos(phibar), math.sin(phibar)
+    cbs, sbs = cb * cps + sb * sps, sb * cps - cb * sps  # cos, sin (phibar - phi_S)
+    cbk = cb * cpk + sb * spk  # cos (phibar - phi_K)
+    h3 = 0.5 * SQRT3
+    cos_d = 0.5 * cs - h3 * ss * cbs
+    y, x = h3 * cs + 0.5 * ss * cbs, ss * sbs
+    rr = x * x + y * y
+    c2a, s2a = ((x * x - y * y) / rr, 2.0 * x * y / rr) if rr > 0.0 else (1.0, 0.0)
+    c2b, s2b = cb * cb - sb * sb, 2.0 * sb * cb
+    c2f, s2f = c2b * c2a - s2b * s2a, s2b * c2a + c2b * s2a
+    up = 0.5 * ck - h3 * sk * cbk - cos_d * (ck * cs + sk * ss * c_ks)
+    dn = (0.5 * sk * ss * s_ks - h3 * cb * (ck * ss * sps - cs * sk * spk)
+          - h3 * sb * (cs * sk * cpk - ck * ss * cps))
+    pp = up * up + dn * dn
+    c2p, s2p = ((dn * dn - up * up) / pp, 2.0 * up * dn / pp) if pp > 0.0 else (1.0, 0.0)
+    half = 0.5 * (1.0 + cos_d * cos_d)
+    return (half * c2f * c2p - cos_d * s2f * s2p, half * c2f * s2p + cos_d * s2f * c2p,
+            half * s2f * c2p + cos_d * c2f * s2p, half * s2f * s2p - cos_d * c2f * c2p, cbs)
+
+
+@njit(cache=True)
+def _antenna(t, theta_s, phi_s, theta_k, phi_k):
+    """Pattern functions (F+_I, Fx_I, F+_II, Fx_II) at time t [s] for the given angles."""
+    fp1, fx1, fp2, fx2, _ = antenna(t, sky_frame(theta_s, phi_s, theta_k, phi_k))
     return fp1, fx1, fp2, fx2
 
 
 @njit(cache=True)
-def inclination(theta_s, phi_s, theta_k, phi_k):
-    """L.n: cosine of the angle between the orbital angular momentum (along the spin) and the
-    line of sight."""
-    return (math.cos(theta_s) * math.cos(theta_k)
-            + math.sin(theta_s) * math.sin(theta_k) * math.cos(phi_k - phi_s))
-
-
-@njit(cache=True)
-def envelope_node(t, om, m1_s, m2_over_d, ln, theta_s, phi_s, theta_k, phi_k):
+def envelope_node(t, om, m1_s, m2_over_d, sky):
     """Complex envelopes H_I, H_II, the Doppler phase Phi_D [rad] and f_gw [Hz] at time t [s]
-    for orbital frequency ``om`` [1/M1]; ``m2_over_d`` = M2 [s] / D [s]. The strain of channel
-    alpha is Re[H_alpha e^{i (2 Phi_phi + Phi_D)}]."""
+    for orbital frequency ``om`` [1/M1], a ``sky_frame`` and ``m2_over_d`` = M2 [s] / D [s].
+    The strain of channel alpha is Re[H_alpha e^{i (2 Phi_phi + Phi_D)}]."""
     f_gw = om / (math.pi * m1_s)
-    amp = 0.5 * SQRT3 * om ** (2.0 / 3.0) * m2_over_d
-    phibar = 2.0 * math.pi * t / YRSID_SI
-    doppler = 2.0 * math.pi * f_gw * AU_S * math.sin(theta_s) * math.cos(phibar - phi_s)
-    fp1, fx1, fp2, fx2 = _antenna(t, theta_s, phi_s, theta_k, phi_k)
+    amp = 0.5 * SQRT3 * np.cbrt(om * om) * m2_over_d
+    fp1, fx1, fp2, fx2, cbs = antenna(t, sky)
+    doppler = 2.0 * math.pi * f_gw * AU_S * sky[1] * cbs
+    ln = sky[10]
     cp, cx = 2.0 * amp * (1.0 + ln * ln), 4.0 * amp * ln
     return complex(cp * fp1, cx * fx1), complex(cp * fp2, cx * fx2), doppler, f_gw
 
@@ -82,11 +107,10 @@ def envelope_node(t, om, m1_s, m2_over_d, ln, theta_s, phi_s, theta_k, phi_k):
 def _aak(t, r, phi, a, m1_msun, m2_msun, d_gpc, theta_s, phi_s, theta_k, phi_k, h1, h2):
     m1_s = m1_msun * MTSUN_SI
     m2_over_d = m2_msun * MTSUN_SI / (d_gpc * GPC_S)
-    ln = inclination(theta_s, phi_s, theta_k, phi_k)
+    sky = sky_frame(theta_s, phi_s, theta_k, phi_k)
     for i in range(t.size):
         om = 1.0 / (r[i] * math.sqrt(r[i]) + a)  # Omega [1/M1]
-        e1, e2, doppler, _ = envelope_node(t[i], om, m1_s, m2_over_d, ln, theta_s, phi_s,
-                                           theta_k, phi_k)
+        e1, e2, doppler, _ = envelope_node(t[i], om, m1_s, m2_over_d, sky)
         phase = complex(math.cos(2.0 * phi[i] + doppler), math.sin(2.0 * phi[i] + doppler))
         h1[i] = (e1 * phase).real
         h2[i] = (e2 * phase).real
@@ -97,12 +121,11 @@ def _envelope_power(t, r, a, m1_msun, m2_msun, d_gpc, theta_s, phi_s, theta_k, p
     """sum over channels of |H_alpha|^2 and f_gw [Hz] at each time (for the envelope SNR)."""
     m1_s = m1_msun * MTSUN_SI
     m2_over_d = m2_msun * MTSUN_SI / (d_gpc * GPC_S)
-    ln = inclination(theta_s, phi_s, theta_k, phi_k)
+    sky = sky_frame(theta_s, phi_s, theta_k, phi_k)
     f = np.empty(t.size)
     for i in range(t.size):
         om = 1.0 / (r[i] * math.sqrt(r[i]) + a)
-        e1, e2, _, f[i] = envelope_node(t[i], om, m1_s, m2_over_d, ln, theta_s, phi_s,
-                                        theta_k, phi_k)
+        e1, e2, _, f[i] = envelope_node(t[i], om, m1_s, m2_over_d, sky)
         out[i] = abs(e1) ** 2 + abs(e2) ** 2
     return f
 

@@ -58,6 +58,7 @@ write_netcdf(ds, sm.output.posterior, config={"case": case, "sampler": settings,
                                               "trajectory": sm.params.trajectory},
              inputs={"fit": sm.input.fit, "trajectory": sm.input.trajectory,
                      "distance": sm.input.distance},
-             allow_nonfinite=("raw_logl", "raw_logwt"))  # -inf: outside the template's domain
+             # -inf: outside the template's domain; NaN: a parameter not in the Fisher matrix
+             allow_nonfinite=("raw_logl", "raw_logwt", "fisher_sigma"))
 for r in rounds:
     os.remove(r["checkpoint"])
