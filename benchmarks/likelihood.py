@@ -1,46 +1,103 @@
-"""Benchmark: one ln L evaluation for case 1 (4 yr), fast envelope versus exact FFT, one core.
+"""Benchmark: the fast ln L of case 1 (4 yr) on one core, this checkout against a baseline
+revision measured side by side in one run, plus the exact FFT ln L for scale.
 
-Run: `taskset -c 0 python benchmarks/likelihood.py`. The data are case 1 injected with the
-power law the workflow expects for it (A = 1.87e-5, n = 4) at the workflow's D_L = 2.286 Gpc,
-so no results/ are needed; theta is off the injection (r0 + 2e-7 M1, n + 0.01) so that the
-template differs from the data. Reports best and median of repeated calls after JIT and the
-exact-to-fast ratio. Target: <= 0.2 ms for the fast ln L.
+Run: `python benchmarks/likelihood.py [--baseline 74ad8c9] [--repeat 3000]`. The baseline's
+package is extracted with `git archive` into a temporary directory and timed in a subprocess
+pinned to CPU 0, like this checkout's. The data are case 1 injected with the power law the
+workflow expects for it (A = 1.869e-5, n = 4) at D_L = 2.286 Gpc, so no results/ are needed;
+theta is off the injection (r0 + 2e-7 M1, n + 0.01) so that template and data differ. Prints
+JSON with best and median per version, their ratio, and both ln L values (they must agree to
+the quadrature error).
 """
 
+import argparse
 import json
 import os
+import subprocess
+import sys
+import tarfile
+import tempfile
 from pathlib import Path
-
-import yaml
-
-os.environ.setdefault("NUMBA_NUM_THREADS", "1")
-
-from emrigas.fluxes import flux_from_config  # noqa: E402
-from emrigas.likelihood import CaseLikelihood  # noqa: E402
-from emrigas.torques import TorqueModel  # noqa: E402
-from trajectory import timed  # noqa: E402  (benchmarks/trajectory.py, same folder)
 
 ROOT = Path(__file__).resolve().parents[1]
 
+# how each version builds case 1's likelihood (the API changed at the likelihood's split)
+BUILD = {
+    "current": """
+from emrigas.injection import injection_from_config
+from emrigas.likelihood import case_likelihood
+from emrigas.torques import TorqueModel
+from emrigas.trajectory import run_case
+from emrigas.fluxes import flux_from_config
+flux = flux_from_config(cfg["flux"], root)
+inspiral = run_case(case, flux, TorqueModel.power_law(amp, n), cfg["trajectory"]).dense
+like = case_likelihood(case, inspiral, 2.286, flux, cfg["trajectory"], cfg["waveform"], (amp, n))
+theta = like.theta_injection.copy()
+""",
+    "baseline": """
+from emrigas.fluxes import flux_from_config
+from emrigas.likelihood import CaseLikelihood
+from emrigas.torques import TorqueModel
+flux = flux_from_config(cfg["flux"], root)
+like = CaseLikelihood(case, flux, TorqueModel.power_law(amp, n), (amp, n), cfg["trajectory"],
+                      cfg["waveform"], 2.286)
+theta = like.theta_expected.copy()
+""",
+}
+
+DRIVER = """
+import json, os, statistics, sys, time
+import yaml
+os.sched_setaffinity(0, {{0}})
+root = {root!r}
+cfg = yaml.safe_load(open(root + "/config/config.yaml"))
+case, amp, n = cfg["cases"]["case1"], 1.869e-5, 4.0
+{build}
+theta[3] += 2e-7
+theta[11] += 0.01
+like.fast(theta)  # compile and warm the caches
+times = []
+for _ in range({repeat}):
+    t0 = time.perf_counter()
+    like.fast(theta)
+    times.append(time.perf_counter() - t0)
+out = {{"best_us": 1e6 * min(times), "median_us": 1e6 * statistics.median(times),
+        "lnL_fast": float(like.fast(theta))}}
+if {exact}:
+    t0 = time.perf_counter()
+    out["lnL_exact"] = float(like.exact(theta))
+    out["exact_s"] = time.perf_counter() - t0
+print(json.dumps(out))
+"""
+
+
+def measure(package_parent, version, repeat, exact):
+    code = DRIVER.format(root=str(ROOT), build=BUILD[version], repeat=repeat, exact=exact)
+    env = dict(os.environ, PYTHONPATH=str(package_parent), NUMBA_NUM_THREADS="1")
+    res = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, env=env,
+                         check=True, timeout=1800)
+    return json.loads(res.stdout.strip().splitlines()[-1])
+
 
 def main():
-    cfg = yaml.safe_load((ROOT / "config/config.yaml").read_text())
-    case = cfg["cases"]["case1"]
-    flux = flux_from_config(cfg["flux"], ROOT)
-    amp, n = 1.869e-5, 4.0
-    like = CaseLikelihood(case, flux, TorqueModel.power_law(amp, n), (amp, n), cfg["trajectory"],
-                          cfg["waveform"], 2.286)
-    theta = like.theta_expected.copy()
-    theta[3] += 2e-7  # r0 [M1]
-    theta[11] += 0.01  # n
-    fast = timed(lambda: like.fast(theta), repeat=2000)
-    exact = timed(lambda: like.exact(theta), repeat=3)
-    out = {"case": "case1", "T_obs_yr": case["T_obs"], "cadence_s": cfg["waveform"]["dt_s"],
-           "lnL_fast": like.fast(theta), "lnL_exact": like.exact(theta),
-           "fast_ms_best": 1e3 * fast[0], "fast_ms_median": 1e3 * fast[1],
-           "exact_s_best": exact[0], "exact_s_median": exact[1],
-           "speedup_median": exact[1] / fast[1], "target_fast_ms": 0.2}
-    print(json.dumps(out, indent=2))
+    parser = argparse.ArgumentParser(description=__doc__.split("\n")[0])
+    parser.add_argument("--baseline", default="74ad8c9", help="git revision to compare with")
+    parser.add_argument("--repeat", type=int, default=3000)
+    args = parser.parse_args()
+    with tempfile.TemporaryDirectory() as tmp:
+        archive = Path(tmp) / "baseline.tar"
+        subprocess.run(["git", "archive", "-o", str(archive), args.baseline, "workflow/emrigas"],
+                       cwd=ROOT, check=True)
+        with tarfile.open(archive) as tar:
+            tar.extractall(tmp, filter="data")
+        baseline = measure(Path(tmp) / "workflow", "baseline", args.repeat, False)
+    current = measure(ROOT / "workflow", "current", args.repeat, True)
+    print(json.dumps({"case": "case1", "baseline_revision": args.baseline, "baseline": baseline,
+                      "current": current,
+                      "speedup_median": baseline["median_us"] / current["median_us"],
+                      "speedup_best": baseline["best_us"] / current["best_us"],
+                      "lnL_difference": current["lnL_fast"] - baseline["lnL_fast"],
+                      "target_median_us": 50.0}, indent=2))
 
 
 if __name__ == "__main__":

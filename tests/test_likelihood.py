@@ -6,7 +6,7 @@ import pytest
 from scipy.stats import kendalltau
 
 from emrigas.constants import YRSID_SI
-from emrigas.fisher import ellipse_points, fisher_matrix
+from emrigas.fisher import contour_points, fisher_matrix
 from emrigas.injection import InjectionData
 from emrigas.likelihood import ExactLikelihood, FastLikelihood, case_likelihood
 from emrigas.noise import NoiseModel
@@ -56,24 +56,19 @@ def short(root, teukolsky):
 
 @pytest.mark.parametrize("name", ["case2", "short"])
 def test_fast_matches_exact_across_the_posterior_region(name, request):
-    """At 20 random points of the posterior's bulk (the 3-sigma ellipse of the box
-    covariance: whitened Fisher directions scaled to where ln L has fallen by 1/2), the fast
-    ln L is within 0.1 of the exact FFT ln L where |ln L| < 10 and within 1% beyond, and both
-    order the points identically (a wrong sign of the Doppler phase, of the cross
-    polarisation, or a missing taper term breaks the agreement by far more)."""
-    from emrigas.fisher import line_widths
-
+    """At 20 random points inside the 3-sigma likelihood region (fisher.contour_points) the
+    fast ln L is within 0.1 of the exact FFT ln L and both order the points identically (a
+    wrong sign of the Doppler phase, of the cross polarisation, or a missing taper term
+    breaks the agreement by far more)."""
     like = request.getfixturevalue(name)
-    b = _fisher(like).white_basis
-    widths = line_widths(like.fast, like.theta_injection, b)
-    cov = (b * widths.mean(axis=1) ** 2) @ b.T
-    points = ellipse_points(like.theta_injection, cov, list(range(12)), 20, 3.0, seed=2)
+    points = contour_points(like.fast, like.theta_injection, _fisher(like).white_basis, 20,
+                            3.0, seed=2)
     fast = np.array([like.fast(p) for p in points])
     exact = np.array([like.exact(p) for p in points])
     assert np.all(np.isfinite(exact))
     err = np.abs(fast - exact)
     if name == "case2":
-        assert np.all(err <= np.maximum(0.1, 0.01 * np.abs(exact))), np.c_[exact, err]
+        assert np.max(err) <= 0.1, np.c_[exact, err]
         assert kendalltau(fast, exact).statistic == pytest.approx(1.0)
     else:  # the envelope misses the FFT's leakage of the abrupt plunge: ~5% of ln L here,
         # converged in the fast quadrature (20 nodes, 4x finer data) and in the FFT cadence

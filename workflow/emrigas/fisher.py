@@ -230,7 +230,7 @@ def _steps(env, theta, dirs, limits, target_dpsi, target_amp):
 
 
 def fisher_matrix(case_like, theta, free, limits=None, tol=1e-3, max_iter=4,
-                  target_dpsi=3.0, target_amp=0.01):
+                  target_dpsi=1.0, target_amp=0.01):
     """The Fisher matrix of the power-law template at theta over parameter indices ``free``
     (module docstring); ``limits`` maps parameter names to hard (lower, upper) limits that
     displaced templates must respect. Raises FisherError if some direction has no positive
@@ -421,21 +421,45 @@ def best_fit(case_like, theta_start, free, limits, gtol=0.01, max_iter=25, align
         lnl, theta = best
         trace.append(("gauss-newton", it, lnl))
         fisher = fisher_matrix(case_like, theta, free, limits)
+    # quasi-Newton polish in the coordinates scaled to the line widths, where every direction
+    # moves ln L by O(1): BFGS learns the curvature along a curved valley that repeated
+    # Gauss-Newton steps cross only slowly
+    from scipy.optimize import minimize
+
+    scaled = embed @ fisher.white_basis * np.maximum(line_widths(like, theta, embed @
+                                                                 fisher.white_basis).min(axis=1), 1e-3)
+    res = minimize(lambda z: -like(theta + scaled @ z), np.zeros(nd), method="BFGS",
+                   options={"eps": 1e-4, "gtol": 1e-5, "maxiter": 2000})
+    if np.isfinite(res.fun) and -res.fun > lnl:
+        theta, lnl = theta + scaled @ res.x, float(-res.fun)
+        trace.append(("bfgs", int(res.nit), lnl))
+        fisher = fisher_matrix(case_like, theta, free, limits)
     widths = line_widths(like, theta, embed @ fisher.white_basis)
     return FitResult(theta, lnl, trace), fisher, widths
 
 
-def ellipse_points(theta0, covariance, free, n, radius=3.0, seed=0):
-    """n points theta0 + radius_k C^{1/2} u_k inside the radius-sigma ellipse of the
-    covariance over ``free`` (u_k isotropic unit vectors, radius_k uniform in [0, radius])."""
+def contour_points(like, theta0, basis, n, radius=3.0, seed=0):
+    """n points theta0 + s_k B u_k inside the ``radius``-sigma likelihood region: u_k
+    isotropic unit vectors, rho_k uniform in [0, radius], and s_k where ``like`` has fallen by
+    rho_k^2 / 2 from like(theta0) along B u_k (bisection). Unlike an ellipse of a covariance,
+    these stay inside the region whatever the order of the likelihood's fall-off (quartic
+    along near-degenerate directions)."""
     rng = np.random.default_rng(seed)
-    vals, vecs = np.linalg.eigh(covariance)
-    root = vecs * np.sqrt(np.clip(vals, 0.0, None))
-    u = rng.standard_normal((n, len(free)))
-    u /= np.linalg.norm(u, axis=1)[:, None]
-    out = np.repeat(np.asarray(theta0, float)[None, :], n, axis=0)
-    out[:, free] += (rng.uniform(0.0, radius, n)[:, None] * u) @ root.T
-    return out
+    l0 = like(theta0)
+    out = []
+    for _ in range(n):
+        u = rng.standard_normal(basis.shape[1])
+        u /= np.linalg.norm(u)
+        target = 0.5 * rng.uniform(0.0, radius) ** 2
+        d = basis @ u
+        lo, hi = 0.0, 1.0
+        while like(theta0 + hi * d) > l0 - target and hi < 1e3:
+            lo, hi = hi, 2.0 * hi
+        for _ in range(40):
+            mid = 0.5 * (lo + hi)
+            lo, hi = (mid, hi) if like(theta0 + mid * d) > l0 - target else (lo, mid)
+        out.append(theta0 + 0.5 * (lo + hi) * d)
+    return np.array(out)
 
 
 MODELS = ("torque", "vacuum")

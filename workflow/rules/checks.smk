@@ -35,7 +35,7 @@ rule likelihood_accuracy:
         checks=expand("results/{case}/likelihood_check.nc", case=CASES),
         code=code("summarize_likelihood.py"),
     output:
-        table="results/checks/likelihood_accuracy.csv",
+        table=report("results/checks/likelihood_accuracy.csv", caption="../report/checks.rst", category="Checks"),
     params:
         cases=CASES,
     threads: 1

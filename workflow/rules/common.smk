@@ -1,5 +1,6 @@
 # Config validation (before any job), wildcard constraints, what each rule reads of the config
 # (emrigas.dag), input functions and targets.
+import os
 import re
 
 from snakemake.utils import validate
@@ -69,7 +70,7 @@ def explicit_priors(case):
 
 
 def code(script):
-    """The emrigas modules a rule script runs: inputs, so that editing one reruns the rule."""
+    """The emrigas modules a script runs, as inputs (editing one reruns what uses it)."""
     return package_code(f"workflow/scripts/{script}")
 
 

@@ -58,7 +58,7 @@ rule plot_corners:
         ),
     params:
         cases=CASES,
-        outdir="results/paper/figures",
+        outdir=lambda wc, output: os.path.dirname(output.corners[0]),
         overlay=OVERLAY,
         surrogate=SURROGATE_CASES,
     threads: 1

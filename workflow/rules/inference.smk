@@ -76,7 +76,7 @@ rule inference_summary:
         fit_vacuum=expand("results/{case}/fit_vacuum.nc", case=CASES),
         code=code("summarize_inference.py"),
     output:
-        table="results/checks/inference.csv",
+        table=report("results/checks/inference.csv", caption="../report/checks.rst", category="Checks"),
     params:
         cases=CASES,
         reference_prior=config["sampler"]["reference_prior"],

@@ -15,6 +15,8 @@ rule claims:
         code=code("write_claims.py"),
     output:
         claims="results/paper/claims.md",
+        html=report("results/paper/claims.html", caption="../report/claims.rst",
+                    category="Claims and tables"),
     params:
         cases=CASES,
         table_cases=TABLE_CASES,
@@ -39,13 +41,17 @@ rule table1:
         distances="results/checks/distances.csv",
         code=code("write_table1.py"),
     output:
-        table="results/paper/table1.tex",
+        table=report("results/paper/table1.tex", caption="../report/table1.rst",
+                     category="Claims and tables"),
     params:
         cases=CASES,
         config_cases={
-            c: select(config["cases"][c], ["M1", "q", "a", "r0", "phi_S", "theta_S", "phi_K",
-                                            "theta_K", "Phi0", "Sigma0", "alpha", "T_obs",
-                                            "Mach", "snr"])
+            c: dict(
+                select(config["cases"][c], ["M1", "q", "a", "r0", "phi_S", "theta_S", "phi_K",
+                                             "theta_K", "Phi0", "Sigma0", "alpha", "T_obs",
+                                             "Mach", "snr"]),
+                **select(config["cases"][c].get("paper", {}), ["r0_decimals"]),
+            )
             for c in CASES
         },
         surrogate=SURROGATE_CASES,

@@ -64,7 +64,7 @@ rule vacuum_plunge:
         injections=expand("results/{case}/injection/trajectory.nc", case=CASES),
         code=code("summarize_vacuum.py"),
     output:
-        table="results/checks/vacuum_plunge.csv",
+        table=report("results/checks/vacuum_plunge.csv", caption="../report/checks.rst", category="Checks"),
     params:
         cases=CASES,
     threads: 1

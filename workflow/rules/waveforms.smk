@@ -54,7 +54,7 @@ rule distances:
         distances=expand("results/{case}/distance.nc", case=CASES),
         code=code("summarize_distances.py"),
     output:
-        table="results/checks/distances.csv",
+        table=report("results/checks/distances.csv", caption="../report/checks.rst", category="Checks"),
     params:
         cases=CASES,
         paper={c: config["cases"][c].get("paper", {}).get("D_L_Gpc") for c in CASES},

@@ -1,5 +1,6 @@
-"""Rule script: fast versus exact ln L at points inside the 3-sigma ellipse of the torque
-model's box covariance around its best fit (fit_torque.nc), for the case's own data."""
+"""Rule script: fast versus exact ln L at points inside the 3-sigma likelihood region of the
+torque model around its best fit (fit_torque.nc: directions from its whitened Fisher basis,
+radii where ln L has fallen by rho^2 / 2, rho uniform in [0, 3]), for the case's own data."""
 
 import time
 
@@ -7,7 +8,7 @@ import numpy as np
 import xarray as xr
 from scipy.stats import kendalltau
 
-from emrigas.fisher import ellipse_points
+from emrigas.fisher import contour_points
 from emrigas.io import rule_logging, write_netcdf
 from emrigas.likelihood import case_likelihood_from_files
 from emrigas.parameters import INDEX, PARAMETERS, UNITS
@@ -18,12 +19,11 @@ log = rule_logging(sm)
 case, opts = dict(sm.params.case), dict(sm.params.likelihood)
 with xr.open_dataset(sm.input.fit) as fit:
     center, truth = fit["theta_best"].values, fit["theta_injection"].values
-    free = [INDEX[p] for p in fit["parameter"].values]
-    b = fit["whitening_basis"].values
-    cov = (b * fit["line_width"].values.mean(axis=1) ** 2) @ b.T
+    basis = np.zeros((len(PARAMETERS), fit.sizes["parameter"]))
+    basis[[INDEX[p] for p in fit["parameter"].values]] = fit["whitening_basis"].values
 like = case_likelihood_from_files(case, sm.input.trajectory, sm.input.distance, sm.params.flux,
                                   sm.params.trajectory, sm.params.waveform, truth[10:])
-points = ellipse_points(center, cov, free, opts["check_points"], opts["check_radius"],
+points = contour_points(like.fast, center, basis, opts["check_points"], opts["check_radius"],
                         opts["seed"])
 like.fast(center)  # compiled kernels loaded before timing
 fast, exact, t_fast, t_exact = [], [], 0.0, 0.0
@@ -55,6 +55,7 @@ ds = xr.Dataset(
     coords={"point": ("point", np.arange(points.shape[0]), {"units": "1"}),
             "parameter": ("parameter", list(PARAMETERS), {"units": "1"})})
 ds.attrs.update({"center_kind": "best fit of the torque model (fit_torque.nc)",
+                 "points": "inside the likelihood region of radius_sigma (fisher.contour_points)",
                  "n_outside_domain": int(outside.sum()),
                  "max_abs_difference": float(np.max(np.abs(diff))),
                  "kendall_tau": tau, "same_order": same_order,

@@ -7,7 +7,7 @@ import json
 import xarray as xr
 import yaml
 
-from emrigas.claims import Facts, claims_markdown
+from emrigas.claims import Facts, claims_html, claims_markdown, judged
 from emrigas.io import rule_logging
 
 sm = snakemake  # noqa: F821
@@ -49,6 +49,10 @@ for case in sm.params.disk_cases:
     for model in ("constant_mach", "constant_opacity"):
         with xr.open_dataset(next(paths)) as ds:
             facts.disks[(case, model)] = dict(ds.attrs)
-claims = yaml.safe_load(open(sm.input.claims))
-with open(sm.output.claims, "w") as fh:
-    fh.write(claims_markdown(claims, facts, sm.params.surrogate))
+rows = judged(yaml.safe_load(open(sm.input.claims)), facts)
+for path, text in ((sm.output.claims, claims_markdown(rows, sm.params.surrogate)),
+                   (sm.output.html, claims_html(rows, sm.params.surrogate))):
+    with open(path, "w") as fh:
+        fh.write(text)
+for c, value, verdict, reason in rows:
+    log.info("%s %s: %s -> %s (%s)", c["kind"], c.get("case"), value, verdict, reason)
