@@ -110,11 +110,13 @@ sampler:
     A: [-1.0e-2, 1.0e-2]
     n: [0.0, 10.0]
 
-# Disk-model inversion of the (A, n) posterior (paper Sec. V, Fig. 7): log-uniform priors.
+# Disk-model inversion of the (A, n) posterior (paper Sec. V, Fig. 6): log-uniform priors on a
+# grid. A fixes one combination of alpha and f_Edd (f_Edd ~ alpha^(7/3) at fixed A for constant
+# Mach), so the f_Edd range spans what the alpha range implies along that ridge.
 disk:
   cases: [case1]
-  log10_alpha: [-3.0, 0.0]
-  log10_f_Edd: [-2.0, 3.0]
+  log10_alpha: [-4.0, 0.0]
+  log10_f_Edd: [-8.0, 8.0]
 
 cases:
   case1:

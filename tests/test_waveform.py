@@ -77,19 +77,83 @@ def test_face_on_and_edge_on_polarisation_limits():
     assert abs(h1[1]) < 1e-3 * abs(h1[0])
 
 
-def test_scird_curve_values():
-    """SciRD: S_n(f) from docs/physics.md section 7 at two frequencies, and the reddened variant."""
-    f = 3e-3
-    expect = 10 / 3 * (5.76e-48 * (1 + (0.4e-3 / f) ** 2) / (2 * math.pi * f) ** 4 + 3.6e-41) \
-        * (1 + (f / 25e-3) ** 2)
-    assert psd_scird(f, False) == pytest.approx(expect, rel=1e-14)
-    assert psd(np.array([f]), "scird_reddened")[0] > psd_scird(f, False)
-    # the confusion foreground adds to the instrument noise near 1 mHz and fades with T_obs
-    one_yr, four_yr = (NoiseModel("scird", True, y * 3.15581e7).psd(1e-3) for y in (1, 4))
-    assert one_yr > four_yr > psd_scird(1e-3, False)
-    assert galactic_confusion(1e-3, 1.0) > galactic_confusion(1e-3, 4.0) > 0
+@pytest.mark.parametrize("f, scird, reddened", [
+    (1e-4, 2.0942940081236043e-33, 2.1134943664538263e-33),
+    (3e-3, 2.7874943469338337e-40, 3.0589963193797997e-40),
+    (2e-2, 1.969263220903653e-40, 2.0188045874526025e-40)])
+def test_noise_curves_at_literal_values(f, scird, reddened):
+    """SciRD and its reddened variant (docs/physics.md section 7) at three frequencies, values
+    computed separately from the printed formulas (a wrong exponent in a reddening factor or
+    in the acceleration term's 1/f^4 changes them by far more than 1e-12)."""
+    assert psd_scird(f, False) == pytest.approx(scird, rel=1e-12)
+    assert psd(np.array([f]), "scird_reddened")[0] == pytest.approx(reddened, rel=1e-12)
+
+
+@pytest.mark.parametrize("f, t_obs_yr, value", [
+    (1e-3, 1.0, 8.543835270839319e-38), (1e-3, 4.0, 6.65419132799361e-38),
+    (2e-3, 0.2, 1.3902825645845068e-38)])
+def test_galactic_confusion_at_literal_values(f, t_obs_yr, value):
+    """The Karnesis et al. (2021) SNR-7 fit at chosen f and T_obs, computed separately (a wrong
+    knee scaling with T_obs or amplitude fails)."""
+    assert galactic_confusion(f, t_obs_yr) == pytest.approx(value, rel=1e-12)
+    total = NoiseModel("scird", True, t_obs_yr * YRSID_SI).psd(np.array([f]))[0]
+    assert total == pytest.approx(value + psd_scird(f, False), rel=1e-12)
     with pytest.raises(ValueError, match="noise.curve"):
         psd(np.array([f]), "nope")
+
+
+def _response_as_printed(t, theta_s, phi_s, theta_k, phi_k, phi_orb, m1, m2, d_gpc, r, a):
+    """docs/physics.md section 6 written out term by term with atan2, as printed (the
+    independent reference for the package's algebraic form)."""
+    from emrigas.constants import AU_S, GPC_S, MTSUN_SI
+
+    s3 = math.sqrt(3.0)
+    om_si = 1.0 / (r**1.5 + a) / (m1 * MTSUN_SI)
+    amp = (m1 * MTSUN_SI * om_si) ** (2 / 3) * m2 * MTSUN_SI / (d_gpc * GPC_S)
+    ln = (math.cos(theta_s) * math.cos(theta_k)
+          + math.sin(theta_s) * math.sin(theta_k) * math.cos(phi_k - phi_s))
+    f_gw = om_si / math.pi
+    phibar = 2 * math.pi * t / YRSID_SI
+    psi_big = 2 * phi_orb + 2 * math.pi * f_gw * AU_S * math.sin(theta_s) * math.cos(phibar - phi_s)
+    a_plus = 2 * amp * (1 + ln**2) * math.cos(psi_big)
+    a_cross = -4 * amp * ln * math.sin(psi_big)
+    cos_d = 0.5 * math.cos(theta_s) - 0.5 * s3 * math.sin(theta_s) * math.cos(phibar - phi_s)
+    phi_d = phibar + math.atan2(0.5 * s3 * math.cos(theta_s)
+                                + 0.5 * math.sin(theta_s) * math.cos(phibar - phi_s),
+                                math.sin(theta_s) * math.sin(phibar - phi_s))
+    up = (0.5 * math.cos(theta_k) - 0.5 * s3 * math.sin(theta_k) * math.cos(phibar - phi_k)
+          - cos_d * (math.cos(theta_k) * math.cos(theta_s)
+                     + math.sin(theta_k) * math.sin(theta_s) * math.cos(phi_k - phi_s)))
+    dn = (0.5 * math.sin(theta_k) * math.sin(theta_s) * math.sin(phi_k - phi_s)
+          - 0.5 * s3 * math.cos(phibar) * (math.cos(theta_k) * math.sin(theta_s) * math.sin(phi_s)
+                                           - math.cos(theta_s) * math.sin(theta_k) * math.sin(phi_k))
+          - 0.5 * s3 * math.sin(phibar) * (math.cos(theta_s) * math.sin(theta_k) * math.cos(phi_k)
+                                           - math.cos(theta_k) * math.sin(theta_s) * math.cos(phi_s)))
+    psi = math.atan2(up, dn)
+    out = []
+    for pd in (phi_d, phi_d - math.pi / 4):
+        fp = 0.5 * (1 + cos_d**2) * math.cos(2 * pd) * math.cos(2 * psi) - cos_d * math.sin(2 * pd) * math.sin(2 * psi)
+        fx = 0.5 * (1 + cos_d**2) * math.cos(2 * pd) * math.sin(2 * psi) + cos_d * math.sin(2 * pd) * math.cos(2 * psi)
+        out.append(0.5 * s3 * (fp * a_plus + fx * a_cross))
+    return out
+
+
+@pytest.mark.parametrize("angles", [(1.88, 1.43, 3.059, 1.59), (2.85, 2.30, 0.95, 1.84),
+                                    (0.54, 0.39, 0.04, 5.67), (1.1, 5.0, 2.0, 0.3)])
+def test_waveform_equals_the_printed_response(angles):
+    """The AAK channels at 40 times of a year equal the printed formulas (handedness
+    included: the sign of A_x, the channel II rotation -pi/4, the Doppler phase), to 1e-9
+    relative, for the paper's three geometries and one more."""
+    m1, m2, d, a = 1e6, 10.0, 1.0, 0.9
+    t = np.linspace(0.0, YRSID_SI, 40)
+    r = np.linspace(12.0, 8.0, 40)
+    phi = np.linspace(0.3, 5e4, 40)
+    h1, h2 = aak_waveform(t, r, phi, a, m1, m2, d, *angles)
+    ref = np.array([_response_as_printed(ti, *angles, p, m1, m2, d, ri, a)
+                    for ti, ri, p in zip(t, r, phi)])
+    scale = np.max(np.abs(ref))
+    assert np.max(np.abs(h1 - ref[:, 0])) < 1e-9 * scale
+    assert np.max(np.abs(h2 - ref[:, 1])) < 1e-9 * scale
 
 
 def test_envelope_snr_matches_exact_fft_for_monochromatic_signal():

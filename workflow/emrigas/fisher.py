@@ -345,13 +345,20 @@ def phase_alignment(case_like, theta_start, free, fisher, n_nodes=4096, log=None
                 for e in np.eye(z.size)]
         return np.array(cols).T
 
-    res = least_squares(residual, np.zeros(len(intr)), jac=jacobian, method="lm",
-                        x_scale="jac", max_nfev=200, xtol=1e-12, ftol=1e-12)
+    # continuation in time: the phase difference grows along the signal, so the early part is
+    # aligned first and each longer window starts from the previous solution
+    z = np.zeros(len(intr))
+    full = weight.copy()
+    for fraction in (0.1, 0.25, 0.5, 1.0):
+        weight[:] = np.where(t <= fraction * t[-1], full, 0.0)
+        res = least_squares(residual, z, jac=jacobian, method="lm", x_scale="jac",
+                            max_nfev=400, xtol=1e-12, ftol=1e-12)
+        z = res.x
+        if log:
+            log(f"phase alignment over {fraction:.0%} of the signal: chi2 {2 * res.cost:.4g} "
+                f"after {res.nfev} evaluations")
     theta = theta_start.copy()
-    theta[intr] += basis @ res.x
-    if log:
-        log(f"phase alignment: chi2 {2 * res.cost:.4g} after {res.nfev} evaluations "
-            f"(start {float(np.sum(residual(np.zeros(len(intr))) ** 2)):.4g})")
+    theta[intr] += basis @ z
     return theta
 
 

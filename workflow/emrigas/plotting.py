@@ -165,33 +165,35 @@ def residual_figure(residuals, names, surrogate=()):
     return fig
 
 
+def _hpd_levels(grid, masses=(0.9, 0.5)):
+    """Density levels enclosing the given posterior masses (highest-density regions)."""
+    order = np.sort(grid.ravel())[::-1]
+    cum = np.cumsum(order) / order.sum()
+    return sorted({order[min(np.searchsorted(cum, m), order.size - 1)] for m in masses})
+
+
 def disk_figure(datasets, case, surrogate=False):
-    """Paper Fig. 6: posterior of (alpha, f_Edd) for each disk model (50% and 90% regions of
-    a weighted histogram), the case's truth marked."""
-    fig, axes = plt.subplots(1, len(datasets), figsize=(4.8 * len(datasets), 4.2), squeeze=False)
+    """Paper Fig. 6: posterior of (alpha, f_Edd) for each disk model on its grid (50% and 90%
+    highest-density regions), the case's truth in each model marked."""
+    fig, axes = plt.subplots(1, len(datasets), figsize=(4.6 * len(datasets), 4.4), squeeze=False)
     for ax, ds in zip(axes[0], datasets):
-        w = ds["weight"].values
-        ok = w > 0
-        model = ds.attrs["model"].replace("_", " ").replace("mach", "Mach")
-        ax.set_title(f"{model} (n = {ds.attrs['n_model']:.2f})", fontsize=9)
+        at = ds.attrs
+        n_side = int(round(np.sqrt(ds.sizes["cell"])))
+        la = ds["log10_alpha"].values.reshape(n_side, n_side)
+        lf = ds["log10_f_Edd"].values.reshape(n_side, n_side)
+        w = ds["weight"].values.reshape(n_side, n_side)
+        ax.set_title(f"{at['model_label']}\nn = {at['n_model']:.2f}, ESS {at['effective_sample_size']:.0f}",
+                     fontsize=8)
         ax.set_xlabel(r"$\log_{10} f_{\rm Edd}$")
         ax.set_ylabel(r"$\log_{10}\alpha$")
-        if not ok.any():  # every A sample <= 0 (outward torque): no disk solution
-            ax.text(0.5, 0.5, "no disk solution:\nA <= 0 in every sample", ha="center",
-                    transform=ax.transAxes)
-            continue
-        hist, xe, ye = np.histogram2d(ds["log10_f_Edd"].values[ok], ds["log10_alpha"].values[ok],
-                                      bins=50, weights=w[ok])
-        order = np.sort(hist.ravel())[::-1]
-        cum = np.cumsum(order) / order.sum()
-        levels = sorted({order[min(np.searchsorted(cum, p), order.size - 1)] for p in (0.9, 0.5)})
-        ax.contourf(0.5 * (xe[1:] + xe[:-1]), 0.5 * (ye[1:] + ye[:-1]), hist.T,
-                    levels=levels + [hist.max() * 1.001], colors=["tab:blue", "navy"][:len(levels)],
-                    alpha=0.6)
-        ax.plot(np.log10(ds.attrs["f_Edd_true"]), np.log10(ds.attrs["alpha_true"]), "k*",
-                ms=12, label=f"truth: f_Edd = {ds.attrs['f_Edd_true']:.3g}")
-        ax.legend(fontsize=7, loc="upper left")
-    title = f"{case}: disk inversion" + (f"  ({SURROGATE_NOTE})" if surrogate else "")
-    fig.suptitle(title, fontsize=8, color="darkred" if surrogate else "k")
+        if w.sum() > 0:
+            levels = _hpd_levels(w)
+            ax.contourf(lf, la, w, levels=levels + [w.max() * 1.001],
+                        colors=["tab:blue", "navy"][:len(levels)], alpha=0.6)
+        ax.plot(np.log10(at["f_Edd_true"]), np.log10(at["alpha_true"]), "k*", ms=12,
+                label=f"truth: f_Edd = {at['f_Edd_true']:.3g}\n(HPD level {at['truth_credible_level']:.3f})")
+        ax.legend(fontsize=7, loc="lower right")
+    title = f"{case}: disk inversion" + ("  (SURROGATE torque series)" if surrogate else "")
+    fig.suptitle(title, fontsize=9, color="darkred" if surrogate else "k")
     fig.tight_layout()
     return fig

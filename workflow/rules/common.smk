@@ -34,7 +34,7 @@ OVERLAY = next(
     [],
 )
 DISK_CASES = config.get("disk", {}).get("cases", [])
-DISK_MODELS = ["constant_mach", "constant_opacity"]
+DISK_MODELS = ["constant_mach", "constant_opacity", "constant_opacity_printed"]
 
 
 wildcard_constraints:

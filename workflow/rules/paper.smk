@@ -11,7 +11,8 @@ rule claims:
         torques=expand("results/torques/{case}.nc", case=TABLE_CASES),
         posteriors=expand("results/{case}/posterior_torque.nc", case=CASES),
         residuals=expand("results/{case}/residual.nc", case=CASES),
-        disks=expand("results/{case}/disk_{model}.nc", case=DISK_CASES, model=DISK_MODELS),
+        disks=expand("results/{case}/disk_{model}.nc", case=DISK_CASES,
+                     model=["constant_mach", "constant_opacity"]),
         code=code("write_claims.py"),
     output:
         claims="results/paper/claims.md",
