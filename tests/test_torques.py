@@ -9,13 +9,13 @@ from emrigas.torques import (TorqueModel, amplitude_type_I, ldot_newtonian, ldot
 Q = 1e-3
 
 
-def test_power_law_sign_convention():
-    """Eq. 6: A > 0 removes angular momentum (Ldot < 0, inward), A < 0 adds it."""
-    assert ldot_newtonian(Q, 10.0) == pytest.approx(-6.4 * Q * 10**-3.5)
-    assert ldot_power_law(1e-4, 4.0, Q, 12.0) < 0
-    assert ldot_power_law(-1e-4, 4.0, Q, 12.0) > 0
-    assert ldot_power_law(2e-5, 4.0, Q, 10.0) == pytest.approx(2e-5 * ldot_newtonian(Q, 10.0))
-    assert ldot_power_law(1.0, 4.0, Q, 20.0) / ldot_newtonian(Q, 20.0) == pytest.approx(16.0)
+def test_power_law_sign_convention_and_values():
+    """Eq. 6 at literal values (computed separately): Ldot_N(q = 1e-3, r = 10) = -2.0239e-6;
+    A = 2e-5, n = 4 at r = 12 gives -4.43405e-11; A > 0 removes angular momentum (inward),
+    A < 0 adds it (a flipped sign, a wrong reference radius or exponent fails)."""
+    assert ldot_newtonian(Q, 10.0) == pytest.approx(-2.023857702507763e-06, rel=1e-12)
+    assert ldot_power_law(2e-5, 4.0, Q, 12.0) == pytest.approx(-4.434050067376326e-11, rel=1e-12)
+    assert ldot_power_law(1e-4, 4.0, Q, 12.0) < 0 < ldot_power_law(-1e-4, 4.0, Q, 12.0)
 
 
 @pytest.mark.parametrize("sigma0, m1, expected", [
