@@ -82,7 +82,8 @@ def test_likelihood_vanishes_at_the_injection(case2):
     reference and to the quadrature error for the fast one (<d|d> by Gauss-Legendre in t,
     <d|h> and <h|h> over Gauss nodes in r: three independent quadratures)."""
     theta = case2.theta_injection
-    dd, dh, hh = case2.fast.terms(theta)
+    dd, dh, hh, nh = case2.fast.terms(theta)
+    assert nh == 0.0
     assert dh == pytest.approx(dd, rel=1e-9) and hh == pytest.approx(dd, rel=1e-9)
     assert abs(case2.fast(theta)) < 1e-4
     assert abs(case2.exact(theta)) < 1e-10  # exp(ln M) round-off only

@@ -46,7 +46,7 @@ from .inner_products import gauss_legendre, tukey_weight
 from .injection import envelope_grid, panel_times
 from .likelihood import within_torque_regime
 from .noise import psd_value
-from .parameters import PARAMETERS, in_domain, physical
+from .parameters import PERIODIC, PARAMETERS, in_domain, physical
 
 
 class FisherError(RuntimeError):
@@ -303,9 +303,19 @@ class FitResult:
     trace: list  # (stage, iteration, ln L) per accepted step
 
 
-def phase_alignment(case_like, theta_start, free, fisher, n_nodes=4096, log=None):
+def _within(theta, limits):
+    """theta inside the non-periodic ``limits`` (name -> (lo, hi)); azimuths wrap."""
+    return all(lo <= theta[PARAMETERS.index(name)] <= hi
+               for name, (lo, hi) in (limits or {}).items() if name not in PERIODIC)
+
+
+def phase_alignment(case_like, theta_start, free, fisher, limits, n_nodes=4096, log=None):
     """Stage 1 of ``best_fit``: theta whose GW phase 2 Phi_phi(t) matches the data's in the
-    SNR-weighted least-squares sense, varying the intrinsic parameters among ``free``."""
+    SNR-weighted least-squares sense, varying the intrinsic parameters among ``free``, over
+    growing windows of the signal (continuation in time). Of the start and each window's
+    solution, the one with the highest ln L inside ``limits`` is returned: a template family
+    that cannot follow the whole signal (a power law against a stochastic torque) may be
+    pulled out of its regime by the last window."""
     from scipy.optimize import least_squares
 
     from .orbits import omega_phi
@@ -349,17 +359,21 @@ def phase_alignment(case_like, theta_start, free, fisher, n_nodes=4096, log=None
     # aligned first and each longer window starts from the previous solution
     z = np.zeros(len(intr))
     full = weight.copy()
+    best = (float(case_like.fast(theta_start)), theta_start)
     for fraction in (0.1, 0.25, 0.5, 1.0):
         weight[:] = np.where(t <= fraction * t[-1], full, 0.0)
         res = least_squares(residual, z, jac=jacobian, method="lm", x_scale="jac",
                             max_nfev=400, xtol=1e-12, ftol=1e-12)
         z = res.x
+        theta = theta_start.copy()
+        theta[intr] += basis @ z
+        lnl = float(case_like.fast(theta)) if _within(theta, limits) else -np.inf
         if log:
             log(f"phase alignment over {fraction:.0%} of the signal: chi2 {2 * res.cost:.4g} "
-                f"after {res.nfev} evaluations")
-    theta = theta_start.copy()
-    theta[intr] += basis @ z
-    return theta
+                f"after {res.nfev} evaluations; ln L {lnl:.6g}")
+        if lnl > best[0]:
+            best = (lnl, theta)
+    return best[1]
 
 
 def _gradient(like, theta, basis, step=0.2):
@@ -396,7 +410,7 @@ def best_fit(case_like, theta_start, free, limits, gtol=0.01, max_iter=25, align
     trace = [("start", 0, lnl)]
     fisher = fisher_matrix(case_like, theta, free, limits)
     if align:
-        aligned = phase_alignment(case_like, theta, free, fisher, log=log)
+        aligned = phase_alignment(case_like, theta, free, fisher, limits, log=log)
         if like(aligned) > lnl:
             theta, lnl = aligned, float(like(aligned))
             trace.append(("phase", 1, lnl))
@@ -527,14 +541,17 @@ def fit_model(case_like, model, starts, exclude=(), limits=None, log=None):
 def fit_dataset(fit, lnl_exact, terms, attrs):
     """``results/{case}/fit_{model}.nc``: the best fit, its ln L (fast and exact FFT), the
     residual SNR and fitting factor, the Fisher matrix in the parameters and in its
-    whitened basis with condition numbers, and the box widths."""
+    whitened basis with condition numbers, and the box widths. ``terms`` =
+    ``FastLikelihood.terms`` at the best fit; the residual SNR and fitting factor are those of
+    the injected signal s (noise-free: sqrt(-2 ln L_exact); noisy: |s - h| from the terms)."""
     import xarray as xr
 
     from .parameters import UNITS
 
     names = [PARAMETERS[i] for i in fit.free]
     fi = fit.fisher
-    dd, dh, hh = terms
+    dd, dh, hh, nh = terms
+    resid_sq = -2.0 * lnl_exact if nh == 0.0 else dd - 2.0 * dh + hh
     pu = {"units": "see parameter_units"}
     ds = xr.Dataset(
         {"theta_best": ("parameter_all", fit.theta, dict(pu, long_name=
@@ -568,7 +585,7 @@ def fit_dataset(fit, lnl_exact, terms, attrs):
         attrs=attrs)
     ds.attrs.update({
         "model": fit.model, "lnL_best_fast": fit.lnl, "lnL_best_exact": float(lnl_exact),
-        "snr_residual": float(np.sqrt(max(-2.0 * lnl_exact, 0.0))),
+        "snr_residual": float(np.sqrt(max(resid_sq, 0.0))),
         "snr_data": float(np.sqrt(dd)), "fitting_factor": float(dh / np.sqrt(dd * hh)),
         "condition_number": fi.condition_number,
         "correlation_condition_number": fi.correlation_condition_number,

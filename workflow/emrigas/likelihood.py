@@ -23,7 +23,8 @@ from numba import njit
 from .constants import GPC_S, MTSUN_SI, YRSID_SI
 from .fluxes import flux_at_spin
 from .injection import InjectionData, channels, data_node
-from .inner_products import gauss_legendre, inner_product_fft, tukey_weight
+from .inner_products import (channel_spectra, gauss_legendre, inner_product_fft,
+                             spectral_product, tukey_weight)
 from .noise import noise_from_config, psd_value
 from .orbits import dL_dr, r_isco
 from .parameters import MAX_TORQUE_RATIO, case_parameters, domain_ok, in_domain, physical
@@ -49,30 +50,32 @@ def _panel_nodes(r_top, r_bot, x, a, q, flux, cx, pre, tp, tb, tc, g1, om):
 
 
 @njit(cache=True)
-def _split_point(g1, coef, half, t_top, tau):
-    """x in [-1, 1] where t(x) = t_top + half int_x^1 p = tau (p: the panel's interpolant of
-    -dt/dr), by bracketed Newton iteration."""
-    nq = g1.size
-    a = coef @ g1
+def _series(a, xx, p):
+    """(sum a_m P_m(xx), int_xx^1 sum a_m P_m) of a Legendre series; p: work array."""
+    nq = a.size
+    p[0], p[1] = 1.0, xx
+    for m in range(1, nq):
+        p[m + 1] = ((2 * m + 1) * xx * p[m] - m * p[m - 1]) / (m + 1)
+    value, tail = a[0], a[0] * (1.0 - xx)
+    for m in range(1, nq):
+        value += a[m] * p[m]
+        tail += a[m] * (p[m - 1] - p[m + 1]) / (2 * m + 1)
+    return value, tail
+
+
+@njit(cache=True)
+def _time_to_x(a, half, t_top, tau, xx, p):
+    """x in [-1, 1] where t(x) = t_top + half int_x^1 p = tau, for the Legendre series ``a``
+    of a panel's -dt/dr, by bracketed Newton iteration from ``xx``."""
     lo, hi = -1.0, 1.0
-    xx = 0.0
-    p = np.empty(nq + 1)
     for _ in range(50):
-        p[0], p[1] = 1.0, xx
-        for m in range(1, nq):
-            p[m + 1] = ((2 * m + 1) * xx * p[m] - m * p[m - 1]) / (m + 1)
-        tail = a[0] * (1.0 - xx)
-        slope = a[0]
-        for m in range(1, nq):
-            tail += a[m] * (p[m - 1] - p[m + 1]) / (2 * m + 1)
-            slope += a[m] * p[m]
+        slope, tail = _series(a, xx, p)
         resid = t_top + half * tail - tau  # decreasing in x
         if resid > 0.0:
             lo = xx
         else:
             hi = xx
-        step = resid / (half * slope)
-        nxt = xx + step
+        nxt = xx + resid / (half * slope)
         if not (lo < nxt < hi):
             nxt = 0.5 * (lo + hi)
         if abs(nxt - xx) < 1e-15:
@@ -103,8 +106,32 @@ def _resample_panel(values, coef, x, lo):
 
 
 @njit(cache=True)
-def _fast_terms(theta, r_stop, layout, flux, quad, noise, data):
-    """(<d|h>, <h|h>) by envelope integration over Gauss nodes in r of the template inspiral.
+def _noise_points(ip, t_lo, t_hi, last, het, a1, a2, a3, half, t_top, phi_top, m1_s, m2_over_d,
+                  sky, noise_code, t_obs_yr, p):
+    """Re sum_p C_p G(T_p) over the heterodyne points T_p in [t_lo, t_hi) [s] of one panel
+    ([t_lo, t_hi] for the template's ``last``), from point index ``ip`` on (``heterodyne``
+    module); returns (sum, next index). a1, a2, a3: Legendre series of the panel's -dt/dr,
+    -dPhi/dr and Omega."""
+    t_pts, coef = het
+    total = 0.0
+    while ip < t_pts.size and (t_pts[ip] < t_hi or (last and t_pts[ip] <= t_hi)):
+        if t_pts[ip] >= t_lo:
+            tau = t_pts[ip] / m1_s
+            xx = _time_to_x(a1, half, t_top, tau, 1.0 - 2.0 * (t_pts[ip] - t_lo) / (t_hi - t_lo), p)
+            om, _ = _series(a3, xx, p)
+            _, tail = _series(a2, xx, p)
+            e1, e2, doppler, f = envelope_node(t_pts[ip], om, m1_s, m2_over_d, sky)
+            psi = 2.0 * (phi_top + half * tail) + doppler
+            g = complex(math.cos(psi), math.sin(psi)) / math.sqrt(psd_value(f, noise_code, t_obs_yr))
+            total += (coef[0, ip] * e1 * g + coef[1, ip] * e2 * g).real
+        ip += 1
+    return total, ip
+
+
+@njit(cache=True)
+def _fast_terms(theta, r_stop, layout, flux, quad, noise, data, het):
+    """(<d|h>, <h|h>, <n|h>) by envelope integration over Gauss nodes in r of the template
+    inspiral; <n|h> = 0 for noise-free data (no heterodyne points).
 
     Bundles: ``layout`` = (cuts, t_w, taper, bounds): the template's t(r) and Phi(r) are
     quadratures of dt/dr = 1 / (dr/dt) on panels whose edges are ``bounds`` (decreasing radii,
@@ -113,7 +140,8 @@ def _fast_terms(theta, r_stop, layout, flux, quad, noise, data):
     and last T_obs) is split there, so that no integrand has a kink or jump inside a panel;
     the integrand carries the window squared, as the FFT reference does. ``flux`` =
     ``FluxModel.args``; ``quad`` = ``gauss_legendre``; ``noise`` = ``NoiseModel.kernel_args``;
-    ``data`` = ``InjectionData.kernel_args``. Returns (nan, nan) outside the template's regime.
+    ``data`` = ``InjectionData.kernel_args``; ``het`` = (T_p [s], C_p) of
+    ``heterodyne.summary_coefficients``. Returns nans outside the template's regime.
     """
     cuts, t_w, taper, bounds = layout
     x, w, jmat, coef = quad
@@ -130,20 +158,23 @@ def _fast_terms(theta, r_stop, layout, flux, quad, noise, data):
     tc = np.zeros((4, 1))
     nq = x.size
     g1, om, g2 = np.empty(nq), np.empty(nq), np.empty(nq)
-    dh, hh = 0.0, 0.0
+    work = np.empty(nq + 1)
+    noisy = het[0].size > 0
+    dh, hh, nh = 0.0, 0.0, 0.0
     t_top, phi_top, r_top = 0.0, phi0, r0
-    ib = 0
+    ib = ip = 0
+    t_start_s = 0.0
     while ib < bounds.size and bounds[ib] >= r0:
         ib += 1
     icut = 0
     while True:
         r_bot = bounds[ib] if ib < bounds.size and bounds[ib] > r_stop else r_stop
         if not _panel_nodes(r_top, r_bot, x, a, q, flux, cx, pre, tp, tb, tc, g1, om):
-            return np.nan, np.nan
+            return np.nan, np.nan, np.nan
         half = 0.5 * (r_top - r_bot)
         split = t_top + half * (w @ g1) > cuts[icut] / m1_s
         if split:  # end the panel where t reaches the cut; the next panel starts there
-            x_cut = _split_point(g1, coef, half, t_top, cuts[icut] / m1_s)
+            x_cut = _time_to_x(coef @ g1, half, t_top, cuts[icut] / m1_s, 0.0, work)
             r_bot = 0.5 * (r_top + r_bot) + half * x_cut
             half = 0.5 * (r_top - r_bot)
             g1[:], om[:] = _resample_panel(g1, coef, x, x_cut), _resample_panel(om, coef, x, x_cut)
@@ -161,57 +192,74 @@ def _fast_terms(theta, r_stop, layout, flux, quad, noise, data):
                 cross = (d1 * e1.conjugate() + d2 * e2.conjugate()) * complex(
                     math.cos(dpsi), math.sin(dpsi))
                 dh += wt * cross.real / psd_value(0.5 * (f + fd), noise_code, t_obs_yr)
-        t_bot = t_top + half * (w @ g1)
-        if split:
-            t_bot = cuts[icut] / m1_s
-            if icut == cuts.size - 1:
-                break
-            icut += 1
-        elif r_bot <= r_stop:
+        t_bot = cuts[icut] / m1_s if split else t_top + half * (w @ g1)
+        last = icut == cuts.size - 1 if split else r_bot <= r_stop
+        if noisy:  # panel ends in s: exactly the cut where split (a point may sit on T_obs)
+            t_end_s = cuts[icut] if split else t_bot * m1_s
+            part, ip = _noise_points(ip, t_start_s, t_end_s, last, het, coef @ g1,
+                                     coef @ g2, coef @ om, half, t_top, phi_top, m1_s,
+                                     m2_over_d, sky, noise_code, t_obs_yr, work)
+            nh += part
+            t_start_s = t_end_s
+        if last:
             break
+        if split:
+            icut += 1
         else:
             ib += 1
         t_top, phi_top, r_top = t_bot, phi_top + half * (w @ g2), r_bot
-    return dh, hh
+    return dh, hh, nh
 
 
 @njit(cache=True)
-def _fast_lnl(theta, domain, dd, layout, flux, quad, noise, data):
+def _fast_lnl(theta, domain, dd, layout, flux, quad, noise, data, het, offset):
     """ln L at theta, or -inf outside the domain (``domain`` = (spin_lo, spin_hi,
     stop_offset)) or the torque regime; +inf (counted as a failure, then -inf) where the
-    quadrature fails (|d - h|^2 < 0)."""
+    quadrature fails (|s - h|^2 < 0). For noisy data ``het`` holds the heterodyne summary and
+    ``offset`` = -<n|s> - <n|n>/2; noise-free: no points, offset 0."""
     if not domain_ok(theta, domain[0], domain[1], domain[2]):
         return -np.inf
-    dh, hh = _fast_terms(theta, r_isco(theta[2]) + domain[2], layout, flux, quad, noise, data)
+    dh, hh, nh = _fast_terms(theta, r_isco(theta[2]) + domain[2], layout, flux, quad, noise,
+                             data, het)
     if not math.isfinite(dh):
         return -np.inf
     resid = dd - 2.0 * dh + hh
     if resid < -1e-6 * (dd + hh):
         return np.inf
-    return -0.5 * resid
+    return -0.5 * resid + nh + offset
+
+
+NO_NOISE = (np.zeros(0), np.zeros((2, 0), np.complex128))
 
 
 class FastLikelihood:
-    """ln L(theta) = -<d - h|d - h> / 2 over ``PARAMETERS`` for noise-free ``InjectionData``
-    (``_fast_terms``), in one compiled call; -inf outside the domain, where the torque leaves
-    the template's regime, or if the quadrature fails (|d - h|^2 < 0; counted in
-    ``n_failed``)."""
+    """ln L(theta) = -<d - h|d - h> / 2 over ``PARAMETERS`` for data d = s + n: s an
+    ``InjectionData`` (``_fast_terms``), n absent or a noise realisation given by its
+    heterodyne summary ``noise_terms`` = (T_p, C_p, <n|n>, <n|s>) (``heterodyne``), in one
+    compiled call; -inf outside the domain, where the torque leaves the template's regime, or
+    if the quadrature fails (|s - h|^2 < 0; counted in ``n_failed``)."""
 
-    def __init__(self, data, flux, stop_offset, nq=12):
+    def __init__(self, data, flux, stop_offset, nq=12, noise_terms=None):
         self.data, self.flux, self.stop_offset = data, flux, float(stop_offset)
         self.quad = gauss_legendre(nq)
+        if noise_terms is None:
+            het, offset = NO_NOISE, 0.0
+        else:
+            t_p, c_p, nn, ns = noise_terms
+            het = (np.ascontiguousarray(t_p, float), np.ascontiguousarray(c_p, np.complex128))
+            offset = -float(ns) - 0.5 * float(nn)
         self.args = ((float(flux.spin_range[0]), float(flux.spin_range[1]), self.stop_offset),
                      float(data.dd), (data.cuts, float(data.t_w), float(data.taper), data.bounds),
-                     flux.args, self.quad, data.noise.kernel_args, data.kernel_args)
+                     flux.args, self.quad, data.noise.kernel_args, data.kernel_args, het, offset)
         self.n_calls = self.n_failed = 0
 
     def terms(self, theta):
-        """(<d|d>, <d|h>, <h|h>) at theta (nan where undefined)."""
-        _, dd, layout, flux, quad, noise, data = self.args
+        """(<s|s>, <s|h>, <h|h>, <n|h>) at theta (nan where undefined)."""
+        _, dd, layout, flux, quad, noise, data, het, _ = self.args
         theta = np.asarray(theta, float)
-        dh, hh = _fast_terms(theta, r_isco(theta[2]) + self.stop_offset, layout, flux, quad,
-                             noise, data)
-        return dd, dh, hh
+        dh, hh, nh = _fast_terms(theta, r_isco(theta[2]) + self.stop_offset, layout, flux, quad,
+                                 noise, data, het)
+        return dd, dh, hh, nh
 
     def __call__(self, theta):
         self.n_calls += 1
@@ -235,16 +283,24 @@ def within_torque_regime(theta, flux, stop_offset, n_radii=256):
 class ExactLikelihood:
     """The reference ln L = -<d - h|d - h> / 2 with the FFT inner product of full-rate series
     (``inner_product_fft``) on ``injection.time_grid``. The data are made in float64 from the
-    stored inspiral (waveform.nc holds float32 strain); the template's inspiral is integrated
-    with the trajectory tolerances."""
+    stored inspiral (waveform.nc holds float32 strain); the noise realisation of
+    ``noise_seed``, if given, is added to the residual's spectrum (``heterodyne``); the
+    template's inspiral is integrated with the trajectory tolerances."""
 
-    def __init__(self, case, inspiral, flux, traj_cfg, d_l_gpc, noise, dt_s, taper):
+    def __init__(self, case, inspiral, flux, traj_cfg, d_l_gpc, noise, dt_s, taper,
+                 noise_seed=None):
         self.case, self.flux, self.noise = case, flux, noise
         self.dt_s, self.taper, self.tol = dt_s, taper, tolerances(traj_cfg)
         self.stop_offset = self.tol.get("stop_offset", 1e-3)
         self.t_obs_s = case["T_obs"] * YRSID_SI
         self.grid, h1, h2 = channels(case, inspiral, d_l_gpc, dt_s)
         self.data = np.array([h1, h2])
+        self.noise_spectra = None
+        if noise_seed is not None:
+            from .heterodyne import NoiseRealisation
+
+            self.noise_spectra = NoiseRealisation(noise_seed, noise, dt_s, taper,
+                                                  self.grid.size).spectra()
 
     def template(self, theta):
         """(h_I, h_II) of the power-law template at theta on the data grid."""
@@ -264,7 +320,11 @@ class ExactLikelihood:
             res = self.data - self.template(theta)
         except RuntimeError:  # the template's orbit does not shrink
             return -np.inf
-        return -0.5 * inner_product_fft(res, None, self.dt_s, self.noise, self.taper)
+        if self.noise_spectra is None:
+            return -0.5 * inner_product_fft(res, None, self.dt_s, self.noise, self.taper)
+        f, spec = channel_spectra(res, self.dt_s, self.taper)
+        spec = [a + n for a, n in zip(spec, self.noise_spectra)]
+        return -0.5 * spectral_product(f, spec, spec, self.noise.psd(f))
 
 
 class CaseLikelihood:
@@ -274,15 +334,21 @@ class CaseLikelihood:
     with the (A, n) a power-law template is expected to recover; ``reference(theta)``: the
     fast ln L for data = the power-law template at theta (maximum 0 there: the Fisher matrix
     is its Hessian). ``exact`` is built on first use (it costs a full-rate waveform).
+    ``noisy``: None (noise-free data) or the noise realisation's summary (``noise_seed``,
+    ``t_points``, ``coefficients``, ``nn``, ``ns``: ``heterodyne.noise_dataset``).
     """
 
-    def __init__(self, case, inspiral, d_l_gpc, flux, traj_cfg, wf_cfg, expected):
+    def __init__(self, case, inspiral, d_l_gpc, flux, traj_cfg, wf_cfg, expected, noisy=None):
         self.case, self.inspiral, self.flux = case, inspiral, flux
         self.traj_cfg, self.wf_cfg, self.d_l_gpc = dict(traj_cfg), dict(wf_cfg), float(d_l_gpc)
         self.stop_offset = self.traj_cfg.get("stop_offset", 1e-3)
         self.noise = noise_from_config(wf_cfg, case["T_obs"] * YRSID_SI)
         self.theta_injection = case_parameters(case, d_l_gpc, *expected)
-        self.fast = FastLikelihood(self._data(inspiral, case, d_l_gpc), flux, self.stop_offset)
+        self.noisy = noisy
+        terms = None if noisy is None else (noisy["t_points"], noisy["coefficients"],
+                                            noisy["nn"], noisy["ns"])
+        self.fast = FastLikelihood(self._data(inspiral, case, d_l_gpc), flux, self.stop_offset,
+                                   noise_terms=terms)
         self._exact = None
 
     def _data(self, inspiral, case, d_l_gpc):
@@ -292,9 +358,10 @@ class CaseLikelihood:
     @property
     def exact(self):
         if self._exact is None:
+            seed = None if self.noisy is None else self.noisy["noise_seed"]
             self._exact = ExactLikelihood(self.case, self.inspiral, self.flux, self.traj_cfg,
                                           self.d_l_gpc, self.noise, self.wf_cfg["dt_s"],
-                                          self.wf_cfg["taper"])
+                                          self.wf_cfg["taper"], noise_seed=seed)
         return self._exact
 
     def template_inspiral(self, theta):
@@ -313,24 +380,29 @@ class CaseLikelihood:
                               self.flux, self.stop_offset)
 
 
-def case_likelihood(case, inspiral, d_l_gpc, flux, traj_cfg, wf_cfg, expected=(0.0, 0.0)):
+def case_likelihood(case, inspiral, d_l_gpc, flux, traj_cfg, wf_cfg, expected=(0.0, 0.0),
+                    noisy=None):
     """The likelihood of a configured case: ``case`` (its config entry), ``inspiral`` (its
     injected ``DenseInspiral``: from ``results/{case}/injection/trajectory.nc`` in the
     workflow, or integrated), its calibrated D_L [Gpc], the flux model, the ``trajectory`` and
-    ``waveform`` config sections, and the expected power law (``torques.expected_power_law``)."""
-    return CaseLikelihood(case, inspiral, d_l_gpc, flux, traj_cfg, wf_cfg, expected)
+    ``waveform`` config sections, the expected power law (``torques.expected_power_law``) and
+    the noise summary of noisy data (``CaseLikelihood``)."""
+    return CaseLikelihood(case, inspiral, d_l_gpc, flux, traj_cfg, wf_cfg, expected, noisy)
 
 
 def case_likelihood_from_files(case, trajectory, distance, flux_cfg, traj_cfg, wf_cfg,
-                               expected=(0.0, 0.0)):
+                               expected=(0.0, 0.0), noise=None):
     """``case_likelihood`` from the workflow's files: the stored injected inspiral
-    (``results/{case}/injection/trajectory.nc``) and calibrated distance (``distance.nc``)."""
+    (``results/{case}/injection/trajectory.nc``), calibrated distance (``distance.nc``) and,
+    for noisy data, the noise summary (``results/{case}/noise.nc``)."""
     import xarray as xr
 
     from .fluxes import flux_from_config
+    from .heterodyne import read_noise
     from .trajectory import dense_from_dataset
 
     with xr.open_dataset(trajectory) as tr, xr.open_dataset(distance) as di:
         inspiral, d_l = dense_from_dataset(tr), float(di.attrs["D_L_Gpc"])
+    noisy = read_noise(noise) if noise else None
     return case_likelihood(case, inspiral, d_l, flux_from_config(flux_cfg), traj_cfg, wf_cfg,
-                           expected)
+                           expected, noisy)

@@ -107,3 +107,15 @@ def noise_from_config(wf_cfg, t_obs_s):
     """The NoiseModel of the ``waveform`` config section for an observation of t_obs_s."""
     return NoiseModel(wf_cfg.get("noise_curve", "scird"), bool(wf_cfg.get("confusion", False)),
                       float(t_obs_s))
+
+
+
+def noise_spectrum(f, t_s, noise, seed):
+    """A seeded stationary Gaussian noise realisation of one channel in the frequency domain:
+    n~(f_k) = sqrt(T S(f_k) / 4) (x + i y) at the frequencies ``f`` [Hz] of a grid of spacing
+    1/T (``t_s`` = T [s]), x, y standard normal, so that E|n~|^2 = T S / 2 (one-sided PSD) and
+    each bin adds x^2 + y^2 to <n|n>. ``seed`` is ``numpy.random.SeedSequence`` entropy (an
+    int or a tuple of ints)."""
+    rng = np.random.default_rng(np.random.SeedSequence(seed))
+    sigma = np.sqrt(t_s * noise.psd(f) / 4.0)
+    return sigma * (rng.standard_normal(f.size) + 1j * rng.standard_normal(f.size))
