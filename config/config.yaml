@@ -49,15 +49,18 @@ torque_tables:
                 noise_rms: 1.0, k_max: 2321.0, rho_max: 7.5, n_samples: 65001, seed: 2021003}
 
 # Injection SNR and distance calibration (partial waveform stage). noise_curve: scird |
-# scird_reddened (docs/physics.md section 7); taper: Tukey fraction of the exact FFT (0 = none).
-# The signals start and (cases 2, 3) end abruptly; untapered, the leakage of those edges into
-# quieter frequencies raises case 3's FFT SNR by 8%. A 1e-4 taper (3.5 h of 4 yr at each end)
-# removes it and leaves the envelope SNR within 0.1% (cases 1, 2) and 1.5% (case 3).
+# scird_reddened (docs/physics.md section 7); taper_s: length [s] of each cosine ramp of the
+# Tukey window of the exact FFT (0 = none). The signals start and (cases 2, 3) end abruptly;
+# untapered, the leakage of those edges into quieter frequencies raises case 3's FFT SNR by 8%.
+# The ramp must also span many GW cycles and be long against the whitening filter, or the
+# noise term of noisy data (docs/physics.md section 11) is not local in time: on case 2
+# (0.2 yr) with ramps of 315 s, 3150 s and 31500 s its error was 0.3, 0.12 and < 0.005. The
+# 12 h ramp is 1.4e-3 of 4 yr and ends well after case 1's plunge (4.4 days before T_obs).
 waveform:
   dt_s: 10.0
   noise_curve: scird
   confusion: false
-  taper: 1.0e-4
+  taper_s: 43200.0
 
 
 # Fast-versus-exact check of ln L at points in the 3-sigma ellipse of each case's torque-model

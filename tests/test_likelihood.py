@@ -14,7 +14,7 @@ from emrigas.parameters import physical, physical_limits
 from emrigas.torques import TorqueModel
 from emrigas.trajectory import integrate_inspiral, tolerances
 
-WAVEFORM = {"dt_s": 10.0, "noise_curve": "scird", "taper": 1.0e-4}
+WAVEFORM = {"dt_s": 10.0, "noise_curve": "scird", "taper_s": 43200.0}
 
 
 def _setup(case, flux, traj, amp, n, snr, waveform=WAVEFORM):
@@ -104,7 +104,8 @@ def test_fast_likelihood_converges_with_quadrature_order(case2, teukolsky, paper
     4x finer data grid: ln L agrees to 1e-3 across the ellipse."""
     data = case2.fast.data
     fine = FastLikelihood(InjectionData(case2.case, case2.inspiral, case2.d_l_gpc, case2.noise,
-                                        10.0, 1e-4, n_grid=2**19, panel_yr=0.05, refine_ratio=2),
+                                        10.0, case2.taper, n_grid=2**19, panel_yr=0.05,
+                                        refine_ratio=2),
                           teukolsky, 1e-3, nq=20)
     assert fine.data.bounds.size > data.bounds.size
     rng = np.random.default_rng(3)

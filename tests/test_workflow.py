@@ -101,6 +101,8 @@ EDGES = {
     ("claims", "paper_index"), ("table1", "paper_index"), ("plot_corners", "paper_index"),
     ("plot_residuals", "paper_index"), ("plot_torques", "paper_index"),
     ("plot_disk", "paper_index"), ("likelihood_accuracy", "paper_index"),
+    ("distances", "paper_index"), ("inference_summary", "paper_index"),
+    ("vacuum_plunge", "paper_index"), ("injection_trajectory", "vacuum_plunge"),
 }
 
 

@@ -61,8 +61,8 @@ properties:
       noise_curve: {enum: [scird, scird_reddened], default: scird, description: "LISA noise PSD"}
       confusion: {type: boolean, default: false,
                   description: "add the Galactic confusion foreground (Karnesis et al. 2021)"}
-      taper: {type: number, minimum: 0, maximum: 0.5, default: 0.0,
-              description: "Tukey taper fraction of the exact FFT inner product"}
+      taper_s: {type: number, minimum: 0, default: 0.0,
+                description: "length of each cosine ramp of the Tukey window of the exact FFT [s]"}
   likelihood:
     type: object
     additionalProperties: false

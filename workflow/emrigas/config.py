@@ -236,6 +236,10 @@ def _case_problems(config, spin_range):
             if not value < t_obs:
                 problems.append(f"config key {sub}: {value} s is not shorter than {name}'s "
                                 f"T_obs = {t_obs:.6g} s (allowed: < T_obs)")
+        if not wf.get("taper_s", 0.0) <= 0.25 * t_obs:
+            problems.append(f"config key waveform.taper_s: {wf['taper_s']} s leaves less than "
+                            f"half of {name}'s T_obs = {t_obs:.6g} s untapered "
+                            f"(allowed: taper_s <= T_obs / 4 = {0.25 * t_obs:.6g} s)")
         problems += _prior_problems(case.get("priors", {}), f"cases.{name}.priors",
                                     {name: case}, spin_range, stop, reference)
     problems += _prior_problems(config["sampler"].get("priors", {}), "sampler.priors",

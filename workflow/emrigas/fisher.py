@@ -355,24 +355,29 @@ def phase_alignment(case_like, theta_start, free, fisher, limits, n_nodes=4096, 
                 for e in np.eye(z.size)]
         return np.array(cols).T
 
-    # continuation in time: the phase difference grows along the signal, so the early part is
-    # aligned first and each longer window starts from the previous solution
-    z = np.zeros(len(intr))
-    full = weight.copy()
-    best = (float(case_like.fast(theta_start)), theta_start)
-    for fraction in (0.1, 0.25, 0.5, 1.0):
+    def solve(z0, fraction):
         weight[:] = np.where(t <= fraction * t[-1], full, 0.0)
-        res = least_squares(residual, z, jac=jacobian, method="lm", x_scale="jac",
+        res = least_squares(residual, z0, jac=jacobian, method="lm", x_scale="jac",
                             max_nfev=400, xtol=1e-12, ftol=1e-12)
-        z = res.x
         theta = theta_start.copy()
-        theta[intr] += basis @ z
+        theta[intr] += basis @ res.x
         lnl = float(case_like.fast(theta)) if _within(theta, limits) else -np.inf
         if log:
             log(f"phase alignment over {fraction:.0%} of the signal: chi2 {2 * res.cost:.4g} "
                 f"after {res.nfev} evaluations; ln L {lnl:.6g}")
-        if lnl > best[0]:
-            best = (lnl, theta)
+        return res.x, lnl, theta
+
+    # the whole signal at once, and by continuation in time (the phase difference grows along
+    # the signal, so the early part is aligned first and each longer window starts from the
+    # previous solution): either may fail where the other succeeds
+    full = weight.copy()
+    best = (float(case_like.fast(theta_start)), theta_start)
+    _, lnl, theta = solve(np.zeros(len(intr)), 1.0)
+    best = max(best, (lnl, theta), key=lambda c: c[0])
+    z = np.zeros(len(intr))
+    for fraction in (0.1, 0.25, 0.5, 1.0):
+        z, lnl, theta = solve(z, fraction)
+        best = max(best, (lnl, theta), key=lambda c: c[0])
     return best[1]
 
 
@@ -432,7 +437,7 @@ def best_fit(case_like, theta_start, free, limits, gtol=0.01, max_iter=25, align
             step = 1.0
             while step > 1e-3:
                 trial = theta + basis @ (step * dz)
-                l_trial = float(like(trial))
+                l_trial = float(like(trial)) if _within(trial, limits) else -np.inf
                 if l_trial > best[0]:
                     best = (l_trial, trial)
                     break
@@ -449,7 +454,11 @@ def best_fit(case_like, theta_start, free, limits, gtol=0.01, max_iter=25, align
 
     scaled = embed @ fisher.white_basis * np.maximum(line_widths(like, theta, embed @
                                                                  fisher.white_basis).min(axis=1), 1e-3)
-    res = minimize(lambda z: -like(theta + scaled @ z), np.zeros(nd), method="BFGS",
+    def objective(z):
+        trial = theta + scaled @ z
+        return -float(like(trial)) if _within(trial, limits) else np.inf
+
+    res = minimize(objective, np.zeros(nd), method="BFGS",
                    options={"eps": 1e-4, "gtol": 1e-5, "maxiter": 2000})
     if np.isfinite(res.fun) and -res.fun > lnl:
         theta, lnl = theta + scaled @ res.x, float(-res.fun)
@@ -527,12 +536,21 @@ def fit_model(case_like, model, starts, exclude=(), limits=None, log=None):
         if model == "vacuum":
             theta0[[PARAMETERS.index("A"), PARAMETERS.index("n")]] = 0.0
         l0 = float(case_like.fast(theta0))
-        result, fisher, widths = best_fit(case_like, theta0, free, limits, log=log)
+        try:
+            result, fisher, widths = best_fit(case_like, theta0, free, limits, log=log)
+        except FisherError as err:  # another start may still succeed
+            if log:
+                log(f"{model} model from {label}: failed ({err})")
+            summary.append((label, theta0, l0, -np.inf))
+            continue
         summary.append((label, theta0, l0, result.lnl))
         if log:
             log(f"{model} model from {label}: ln L {l0:.4f} -> {result.lnl:.6f}")
         if best is None or result.lnl > best[0].lnl:
             best = (result, fisher, widths)
+    if best is None:
+        raise FisherError(f"the {model} model's fit failed from every start: "
+                          + ", ".join(label for label, _ in starts))
     result, fisher, widths = best
     return ModelFit(model, free, result.theta, result.lnl, fisher, widths, summary,
                     result.trace)

@@ -172,7 +172,7 @@ def noise_dataset(case_like, seed, n_uniform, refine_to_s, attrs, reference_thet
     from .injection import channels
 
     case, wf = case_like.case, case_like.wf_cfg
-    noise, dt_s, taper = case_like.noise, wf["dt_s"], wf["taper"]
+    noise, dt_s, taper = case_like.noise, wf["dt_s"], case_like.taper
     _, s1, s2 = channels(case, case_like.inspiral, case_like.d_l_gpc, dt_s)
     real = NoiseRealisation(seed, noise, dt_s, taper, s1.size)
     spec = real.spectra()

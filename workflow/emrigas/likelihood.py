@@ -22,7 +22,7 @@ from numba import njit
 
 from .constants import GPC_S, MTSUN_SI, YRSID_SI
 from .fluxes import flux_at_spin
-from .injection import InjectionData, channels, data_node
+from .injection import InjectionData, channels, data_node, taper_fraction
 from .inner_products import (channel_spectra, gauss_legendre, inner_product_fft,
                              spectral_product, tukey_weight)
 from .noise import noise_from_config, psd_value
@@ -343,6 +343,7 @@ class CaseLikelihood:
         self.traj_cfg, self.wf_cfg, self.d_l_gpc = dict(traj_cfg), dict(wf_cfg), float(d_l_gpc)
         self.stop_offset = self.traj_cfg.get("stop_offset", 1e-3)
         self.noise = noise_from_config(wf_cfg, case["T_obs"] * YRSID_SI)
+        self.taper = taper_fraction(case, wf_cfg)
         self.theta_injection = case_parameters(case, d_l_gpc, *expected)
         self.noisy = noisy
         terms = None if noisy is None else (noisy["t_points"], noisy["coefficients"],
@@ -353,7 +354,7 @@ class CaseLikelihood:
 
     def _data(self, inspiral, case, d_l_gpc):
         return InjectionData(case, inspiral, d_l_gpc, self.noise, self.wf_cfg["dt_s"],
-                             self.wf_cfg["taper"])
+                             self.taper)
 
     @property
     def exact(self):
@@ -361,7 +362,7 @@ class CaseLikelihood:
             seed = None if self.noisy is None else self.noisy["noise_seed"]
             self._exact = ExactLikelihood(self.case, self.inspiral, self.flux, self.traj_cfg,
                                           self.d_l_gpc, self.noise, self.wf_cfg["dt_s"],
-                                          self.wf_cfg["taper"], noise_seed=seed)
+                                          self.taper, noise_seed=seed)
         return self._exact
 
     def template_inspiral(self, theta):

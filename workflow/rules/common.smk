@@ -47,7 +47,7 @@ wildcard_constraints:
 FLUX = select(config["flux"], ["model", "table"])
 TOLERANCES = select(config["trajectory"], ["rtol", "atol_r", "atol_phi", "stop_offset"])
 TRAJECTORY = select(config["trajectory"], ["rtol", "atol_r", "atol_phi", "stop_offset", "output_dt_s"])
-NOISE = select(config["waveform"], ["noise_curve", "confusion", "taper", "dt_s"])
+NOISE = select(config["waveform"], ["noise_curve", "confusion", "taper_s", "dt_s"])
 SAMPLER = select(config["sampler"], ["nlive", "bound", "sample", "dlogz", "seed", "walks", "maxcall"])
 EDGE = config["sampler"]["edge"]
 

@@ -30,7 +30,7 @@ variables, attrs = {}, {}
 edges = np.linspace(0, exact.grid.size, N_BINS + 1).astype(int)
 for model, (theta, lnl) in fits.items():
     res = exact.data - exact.template(theta)
-    snr = float(np.sqrt(inner_product_fft(res, None, wf["dt_s"], like.noise, wf["taper"])))
+    snr = float(np.sqrt(inner_product_fft(res, None, wf["dt_s"], like.noise, like.taper)))
     above = post_max[model] - lnl
     log.info("%s best fit: fast ln L %.5f, best posterior sample %.5f; residual SNR %.4f "
              "(exact FFT)", model, lnl, post_max[model], snr)
@@ -48,7 +48,7 @@ variables["peak_I_injection"] = ("bin", np.maximum.reduceat(np.abs(exact.data[0]
 ds = xr.Dataset(variables, coords={"t_bin": ("bin", exact.grid[edges[:-1]],
                                              {"units": "s", "long_name": "start of each bin"})})
 ds.attrs.update(attrs)
-ds.attrs.update({"noise_curve": like.noise.label, "taper": wf["taper"], "dt_s": wf["dt_s"],
+ds.attrs.update({"noise_curve": like.noise.label, "taper_s": wf["taper_s"], "taper_fraction": like.taper, "dt_s": wf["dt_s"],
                  "D_L_Gpc": like.d_l_gpc, "bins": N_BINS,
                  "snr_method": "exact FFT of the full-rate residual; the binned peaks are "
                                "for display (the full residual: python -m emrigas residual)"})
