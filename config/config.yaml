@@ -49,18 +49,17 @@ torque_tables:
                 noise_rms: 1.0, k_max: 2321.0, rho_max: 7.5, n_samples: 65001, seed: 2021003}
 
 # Injection SNR and distance calibration (partial waveform stage). noise_curve: scird |
-# scird_reddened (docs/physics.md section 7); taper_s: length [s] of each cosine ramp of the
-# Tukey window of the exact FFT (0 = none). The signals start and (cases 2, 3) end abruptly;
-# untapered, the leakage of those edges into quieter frequencies raises case 3's FFT SNR by 8%.
-# The ramp must also span many GW cycles and be long against the whitening filter, or the
-# noise term of noisy data (docs/physics.md section 11) is not local in time: on case 2
-# (0.2 yr) with ramps of 315 s, 3150 s and 31500 s its error was 0.3, 0.12 and < 0.005. The
-# 12 h ramp is 1.4e-3 of 4 yr and ends well after case 1's plunge (4.4 days before T_obs).
+# scird_reddened (docs/physics.md section 7); taper: Tukey fraction of the exact FFT (0 = none;
+# each cosine ramp lasts taper/2 of the window: 1.75 h of 4 yr, 5 min of 0.2 yr). The signals
+# start and (cases 2, 3) end abruptly; untapered, the leakage of those edges into quieter
+# frequencies raises case 3's FFT SNR by 8%. A 1e-4 taper removes it and leaves the envelope
+# SNR within 0.1% (cases 1, 2) and 1.5% (case 3). Longer ramps would taper the loudest cycles
+# of cases 2 and 3 (12-h ramps lower their D_L by 7-8%).
 waveform:
   dt_s: 10.0
   noise_curve: scird
   confusion: false
-  taper_s: 43200.0
+  taper: 1.0e-4
 
 
 # Fast-versus-exact check of ln L at points in the 3-sigma ellipse of each case's torque-model
@@ -69,6 +68,32 @@ likelihood:
   check_points: 20
   check_radius: 3.0
   seed: 1
+
+# Noisy data (docs/physics.md section 11; opt-in). The noise term <n|h> is heterodyned about
+# the model's noise-free best fit on n_bins bins (3 points each), half equal in time, half
+# equal in the reference's f_gw; a plunging reference's bins halve towards its end down to
+# refine_to_s. On case 2 at 3-sigma points 32 bins hold <n|h> to 0.015 of the exact FFT
+# (time-only bins: 0.4 at 32, 0.03 at 256) and cost 1.7x the noise-free fast ln L. `snakemake --cores 2
+# noise_study` analyses study.cases in each of study.seeds and writes results/noise/bias.md:
+# the paper's A and n bias against the scatter of the posterior medians over realisations.
+noise:
+  n_bins: 32
+  refine_to_s: 600.0
+  models: [torque]
+  check_points: 12
+  study:
+    cases: [case1, case2, case3]
+    seeds: [1, 2, 3, 4, 5]
+
+# The opt-in coverage (P-P) test (docs/physics.md section 12): `snakemake --cores 2 coverage`
+# draws n_injections binaries uniformly from the box z in [-width_sigma, width_sigma]^12 about
+# case2_analytic's torque-model fit (case 2's binary over 0.2 yr with a power-law torque), puts
+# each in its own noise realisation and samples it with the sampler settings below.
+coverage:
+  case: case2_analytic
+  n_injections: 100
+  width_sigma: 5.0
+  seed: 2026
 
 # Nested sampling (dynesty) of each (case, model): the torque model (power-law template, 12
 # parameters) and the vacuum model (A = n = 0). checkpoint_every is operational: changing it

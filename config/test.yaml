@@ -15,7 +15,7 @@ waveform:
   dt_s: 20.0
   noise_curve: scird
   confusion: false
-  taper_s: 0.0
+  taper: 0.0
 
 # Fast-versus-exact check of ln L at points in the Fisher ellipse of each injection.
 likelihood:

@@ -103,6 +103,17 @@ INVALID = [
     ("cases.case1.torque.matched_to", "case2", ["cases.case1.torque.matched_to", "A: expected"]),
     (("torque_tables", "q1e-4_alpha0.01", "surrogate", "k_peak"), 1.0e6,
      ["torque_tables.q1e-4_alpha0.01.surrogate.k_peak", "Nyquist wavenumber"]),
+    # noisy data and the coverage test
+    ("noise.study.cases", ["case9"], ["noise.study.cases.0", "'case9' is not a case"]),
+    ("noise.study.seeds", [-1], ["noise.study.seeds.0", ">= 0"]),
+    ("noise.n_bins", 2, ["noise.n_bins", ">= 4"]),
+    ("noise.refine_to_s", NAN, ["noise.refine_to_s", "not a finite number"]),
+    ("noise.models", ["torque", "magic"], ["noise.models.1", "vacuum"]),
+    ("cases.case1.noise_seeds", [1.5], ["cases.case1.noise_seeds.0", "not of type 'integer'"]),
+    ("coverage.case", "case9", ["coverage.case", "'case9' is not a case"]),
+    ("coverage.case", "case2", ["coverage.case", "power_law"]),
+    ("coverage.n_injections", 1, ["coverage.n_injections", ">= 2"]),
+    ("coverage.width_sigma", INF, ["coverage.width_sigma", "not a finite number"]),
 ]
 
 
@@ -129,6 +140,7 @@ def test_r0_boundary_probed_on_both_sides(paper_config, root, side, ok):
     case["r0"] = r_isco(case["a"]) + cfg["trajectory"]["stop_offset"] + side
     case["torque"] = {"source": "none"}
     cfg["cases"]["case2_analytic"]["torque"] = {"source": "none"}
+    del cfg["coverage"]  # its case must keep a power-law torque
     if ok:
         check(cfg, root)
     else:
@@ -143,7 +155,8 @@ def test_nyquist_boundary(paper_config, root, dt, ok):
     r_isco without the offset, moves the boundary by 2x or 1%)."""
     cfg = copy.deepcopy(paper_config)
     cfg["cases"] = {"case1": cfg["cases"]["case1"]}  # the others reach 14.6 mHz
-    cfg["disk"]["cases"] = ["case1"]
+    cfg["disk"]["cases"] = cfg["noise"]["study"]["cases"] = ["case1"]
+    del cfg["coverage"]
     cfg["waveform"]["dt_s"] = dt
     if ok:
         check(cfg, root)

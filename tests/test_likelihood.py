@@ -14,7 +14,7 @@ from emrigas.parameters import physical, physical_limits
 from emrigas.torques import TorqueModel
 from emrigas.trajectory import integrate_inspiral, tolerances
 
-WAVEFORM = {"dt_s": 10.0, "noise_curve": "scird", "taper_s": 43200.0}
+WAVEFORM = {"dt_s": 10.0, "noise_curve": "scird", "taper": 1.0e-4}
 
 
 def _setup(case, flux, traj, amp, n, snr, waveform=WAVEFORM):

@@ -61,8 +61,8 @@ properties:
       noise_curve: {enum: [scird, scird_reddened], default: scird, description: "LISA noise PSD"}
       confusion: {type: boolean, default: false,
                   description: "add the Galactic confusion foreground (Karnesis et al. 2021)"}
-      taper_s: {type: number, minimum: 0, default: 0.0,
-                description: "length of each cosine ramp of the Tukey window of the exact FFT [s]"}
+      taper: {type: number, minimum: 0, maximum: 0.5, default: 0.0,
+              description: "Tukey taper fraction of the exact FFT inner product"}
   likelihood:
     type: object
     additionalProperties: false
@@ -125,6 +125,44 @@ properties:
           n: {type: array, items: {type: number, minimum: -10, maximum: 20}, minItems: 2, maxItems: 2}
       seed: {type: integer, minimum: 0, default: 0, description: "seed of the sampler's numpy Generator"}
       priors: {$ref: "#/$defs/priors"}
+  noise:
+    type: object
+    additionalProperties: false
+    description: >
+      Analyses of noisy data (docs/physics.md section 11): each case's data plus a seeded
+      Gaussian noise realisation, sampled with the heterodyned noise term.
+    default: {}
+    properties:
+      n_bins: {type: integer, minimum: 4, maximum: 4096, default: 32,
+               description: "heterodyne bins, half equal in time, half in f_gw (3 points each)"}
+      refine_to_s: {type: number, exclusiveMinimum: 0, default: 600.0,
+                    description: "a plunging reference's bins halve towards its end down to this length [s]"}
+      models: {type: array, items: {enum: [torque, vacuum]}, uniqueItems: true, minItems: 1,
+               default: [torque], description: "models sampled on noisy data"}
+      check_points: {type: integer, minimum: 2, maximum: 1000, default: 12,
+                     description: "posterior samples at which the fast noisy ln L is checked against the exact FFT"}
+      study:
+        type: object
+        additionalProperties: false
+        description: the opt-in target noise_study (cases x seeds)
+        default: {}
+        properties:
+          cases: {type: array, items: {type: string}, uniqueItems: true, default: []}
+          seeds: {type: array, items: {type: integer, minimum: 0}, uniqueItems: true, default: []}
+  coverage:
+    type: object
+    additionalProperties: false
+    description: >
+      The opt-in P-P (coverage) target: injections drawn from a fixed prior box about a case's
+      binary, each in its own noise realisation, each sampled with all 12 parameters.
+    properties:
+      case: {type: string, description: "the case whose binary and power-law torque define the box (a key of cases, power-law torque)"}
+      n_injections: {type: integer, minimum: 2, maximum: 100000, default: 100}
+      width_sigma: {type: number, exclusiveMinimum: 0, maximum: 100, default: 5.0,
+                    description: "half-width of the box in the case's whitened Fisher coordinates"}
+      seed: {type: integer, minimum: 0, default: 2026, description: "seed of the injections' draws and noise"}
+      nlive: {type: integer, minimum: 25, maximum: 10000, description: "live points (default: sampler.nlive)"}
+      maxcall: {type: integer, minimum: 1000, description: "cap on likelihood calls per injection (tests)"}
   cases:
     type: object
     minProperties: 1
@@ -171,6 +209,8 @@ $defs:
       Mach: {type: number, exclusiveMinimum: 1, maximum: 1000, description: "disk Mach number r/H"}
       T_obs: {type: number, exclusiveMinimum: 0, maximum: 10, description: "observation time [yr]"}
       priors: {$ref: "#/$defs/priors"}
+      noise_seeds: {type: array, items: {type: integer, minimum: 0}, uniqueItems: true,
+                    description: "noise realisations to analyse besides the noise-free data (results/<case>/noise<seed>/)"}
       snr: {type: number, exclusiveMinimum: 0, maximum: 1.0e+4, description: "target SNR that fixes D_L"}
       paper:
         type: object

@@ -236,10 +236,6 @@ def _case_problems(config, spin_range):
             if not value < t_obs:
                 problems.append(f"config key {sub}: {value} s is not shorter than {name}'s "
                                 f"T_obs = {t_obs:.6g} s (allowed: < T_obs)")
-        if not wf.get("taper_s", 0.0) <= 0.25 * t_obs:
-            problems.append(f"config key waveform.taper_s: {wf['taper_s']} s leaves less than "
-                            f"half of {name}'s T_obs = {t_obs:.6g} s untapered "
-                            f"(allowed: taper_s <= T_obs / 4 = {0.25 * t_obs:.6g} s)")
         problems += _prior_problems(case.get("priors", {}), f"cases.{name}.priors",
                                     {name: case}, spin_range, stop, reference)
     problems += _prior_problems(config["sampler"].get("priors", {}), "sampler.priors",
@@ -280,6 +276,29 @@ def _disk_problems(config):
             elif upper is not None and hi > upper:
                 problems.append(f"config key disk.{k}: upper bound {hi} > {upper} "
                                 "(alpha <= 1; allowed: upper <= 0)")
+    return problems
+
+
+def _noise_problems(config):
+    """noise.study.cases and coverage.case name cases; the coverage case has a power-law
+    torque (its injections are drawn from the template family they are analysed with)."""
+    problems = []
+    for i, c in enumerate(config.get("noise", {}).get("study", {}).get("cases", [])):
+        if c not in config["cases"]:
+            problems.append(f"config key noise.study.cases.{i}: {c!r} is not a case (allowed: "
+                            f"{', '.join(config['cases'])})")
+    cov = config.get("coverage")
+    if cov is not None:
+        c = cov.get("case")
+        if c not in config["cases"]:
+            problems.append(f"config key coverage.case: {c!r} is not a case (allowed: "
+                            f"{', '.join(config['cases'])})")
+        else:
+            source = config["cases"][c]["torque"]["source"]
+            if source != "power_law":
+                problems.append(f"config key coverage.case: {c!r} has torque source "
+                                f"{source!r} (allowed: power_law, the family the injections "
+                                "are analysed with)")
     return problems
 
 
@@ -386,6 +405,7 @@ def validate_config(config, schema_path, root="."):
     problems += _grid_problems(cfg)
     problems += _case_problems(cfg, spin_range)
     problems += _disk_problems(cfg)
+    problems += _noise_problems(cfg)
     problems += _torque_table_problems(cfg, root, spin_range)
     if problems:
         _fail(problems)

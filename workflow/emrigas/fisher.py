@@ -521,11 +521,12 @@ class ModelFit:
         return np.sqrt(np.diag(self.box_covariance))
 
 
-def fit_model(case_like, model, starts, exclude=(), limits=None, log=None):
+def fit_model(case_like, model, starts, exclude=(), limits=None, align=True, log=None):
     """The maximum of the torque model (power-law template, 12 parameters) or the vacuum
     model (A = n = 0) for a case: ``best_fit`` from each (label, theta) of ``starts``, the
     highest kept. Parameters in ``exclude`` (those with explicit prior bounds) stay at their
-    start values and take no part in the Fisher matrix."""
+    start values and take no part in the Fisher matrix. ``align``: begin with the phase
+    alignment (starts far from the maximum)."""
     n_all = len(PARAMETERS)
     fixed = {PARAMETERS.index("A"), PARAMETERS.index("n")} if model == "vacuum" else set()
     fixed |= {PARAMETERS.index(p) for p in exclude}
@@ -537,7 +538,8 @@ def fit_model(case_like, model, starts, exclude=(), limits=None, log=None):
             theta0[[PARAMETERS.index("A"), PARAMETERS.index("n")]] = 0.0
         l0 = float(case_like.fast(theta0))
         try:
-            result, fisher, widths = best_fit(case_like, theta0, free, limits, log=log)
+            result, fisher, widths = best_fit(case_like, theta0, free, limits, align=align,
+                                              log=log)
         except FisherError as err:  # another start may still succeed
             if log:
                 log(f"{model} model from {label}: failed ({err})")

@@ -36,19 +36,30 @@ from numba import njit
 from .injection import data_node
 from .inner_products import channel_spectra, spectral_product, tukey
 from .noise import noise_spectrum, psd_value
+from .waveform import observed_frequency, sky_frame
 
 
-def bin_edges(t_end_s, n_uniform, refine_to_s, ratio=2.0, plunged=False):
-    """Bin edges [s] on [0, t_end_s]: ``n_uniform`` equal bins, and when the reference
-    ``plunged``, edges at t_end - t_end ratio^-j down to ``refine_to_s`` before the end, where
-    its frequency and phase differences grow fastest."""
-    edges = list(np.linspace(0.0, t_end_s, n_uniform + 1))
-    if plunged:
-        gap = t_end_s / ratio
+def bin_edges(data, n_bins, refine_to_s, ratio=2.0):
+    """Bin edges [s] on [0, t_end] of the reference ``data`` (an ``InjectionData``): the union
+    of n_bins / 2 equal bins in time (the yearly antenna modulation and slow drifts) and
+    n_bins / 2 equal bins in the reference's f_gw (short where it chirps fast, where phase
+    differences between templates grow fastest), and when the reference plunges, edges at
+    t_end - t_end ratio^-j down to ``refine_to_s`` before its end."""
+    t_end = data.t_end_s
+    edges = list(np.linspace(0.0, t_end, n_bins // 2 + 1))
+    f = data.f_gw  # increasing along the inspiral
+    edges += list(np.interp(np.linspace(f[0], f[-1], n_bins - n_bins // 2 + 1), f, data.grid))
+    if t_end < data.t_obs_s:
+        gap = t_end / ratio
         while gap > refine_to_s:
-            edges.append(t_end_s - gap)
+            edges.append(t_end - gap)
             gap /= ratio
-    return np.unique(np.clip(edges, 0.0, t_end_s))
+    out = [0.0]
+    for e in np.unique(np.clip(edges, 0.0, t_end))[1:]:  # no slivers shorter than 1e-6 t_end
+        if e - out[-1] > 1e-6 * t_end:
+            out.append(e)
+    out[-1] = t_end
+    return np.array(out)
 
 
 def points_of(edges):
@@ -70,16 +81,27 @@ def whitened_series(f, spec, dt_s, n_fft, noise):
 
 
 @njit(cache=True)
-def _reference(t, data, noise_code, t_obs_yr):
-    """G_ref(t) per channel: the data's envelope times e^{i Psi} over sqrt(S(f_gw))."""
+def _reference(t, data, sky, noise_code, t_obs_yr):
+    """(G_ref per channel, d ln S^(-1/2) / df [s]) at time t: the data's envelope times
+    e^{i Psi} over sqrt(S) at the Doppler-shifted frequency of e^{i Psi} (at S ~ f^-4 the
+    shift of 1e-4 moves <n|h> of an SNR-200 signal by ~0.04)."""
     e1, e2, psi, f = data_node(t, data)
-    g = complex(math.cos(psi), math.sin(psi)) / math.sqrt(psd_value(f, noise_code, t_obs_yr))
-    return e1 * g, e2 * g
+    fo = observed_frequency(t, f, sky)
+    s = psd_value(fo, noise_code, t_obs_yr)
+    g = complex(math.cos(psi), math.sin(psi)) / math.sqrt(s)
+    eps = 1e-4
+    kappa = -0.25 * math.log(psd_value(fo * (1 + eps), noise_code, t_obs_yr)
+                             / psd_value(fo * (1 - eps), noise_code, t_obs_yr)) / (eps * fo)
+    return e1 * g, e2 * g, kappa
 
 
 @njit(cache=True)
-def _summary(u1, u2, window, dt_s, edges, data, noise_code, t_obs_yr):
-    """C_p per channel (module docstring) from the whitened noise u1, u2 and the window."""
+def _summary(u1, u2, window, window_rate, dt_s, edges, data, sky, noise_code, t_obs_yr):
+    """Z_p per channel (module docstring) from the whitened noise u1, u2, the window w and
+    its rate dw/dt [1/s]. Whitening is local to first order: for x = w H e^{i Psi} it gives
+    e^{i Psi} [K w H + K' (w H)' / (2 pi i)] with K = S^(-1/2) at the frequency of Psi; the
+    H' part is negligible, the w' part is not in the window's ramps (1% of 12-h ramps at
+    2.5 mHz, 0.04 in <n|h> at SNR 200), so each sample carries w - i w' K' / (2 pi K)."""
     n_bins = edges.size - 1
     z = np.zeros((2, 2 * n_bins + 1), np.complex128)
     b = 0
@@ -91,8 +113,8 @@ def _summary(u1, u2, window, dt_s, edges, data, noise_code, t_obs_yr):
             b += 1
         tau = (t - edges[b]) / (edges[b + 1] - edges[b])
         basis = (2.0 * (tau - 0.5) * (tau - 1.0), -4.0 * tau * (tau - 1.0), 2.0 * tau * (tau - 0.5))
-        g1, g2 = _reference(t, data, noise_code, t_obs_yr)
-        s = 2.0 * dt_s * window[j]
+        g1, g2, kappa = _reference(t, data, sky, noise_code, t_obs_yr)
+        s = 2.0 * dt_s * complex(window[j], -window_rate[j] * kappa / (2.0 * math.pi))
         for m in range(3):
             z[0, 2 * b + m] += s * u1[j] * basis[m] * g1
             z[1, 2 * b + m] += s * u2[j] * basis[m] * g2
@@ -103,10 +125,13 @@ def summary_coefficients(u, dt_s, taper, edges, data, noise):
     """(T_p [s], C [2 x P] complex) for whitened noise u = (u_I, u_II) and an ``InjectionData``
     reference ``data`` (its envelopes and phase)."""
     window = tukey(u[0].size, taper)
+    rate = np.gradient(window, dt_s)
     code, t_yr = noise.kernel_args
-    z = _summary(u[0], u[1], window, dt_s, edges, data.kernel_args, code, t_yr)
+    c = data.case
+    sky = sky_frame(c["theta_S"], c["phi_S"], c["theta_K"], c["phi_K"])
+    z = _summary(u[0], u[1], window, rate, dt_s, edges, data.kernel_args, sky, code, t_yr)
     pts = points_of(edges)
-    ref = np.array([_reference(t, data.kernel_args, code, t_yr) for t in pts]).T
+    ref = np.array([_reference(t, data.kernel_args, sky, code, t_yr)[:2] for t in pts]).T
     # G_ref has no zero at a fixed time unless both patterns vanish there; guard regardless
     tiny = 1e-12 * np.max(np.abs(ref), axis=1, keepdims=True)
     coef = np.where(np.abs(ref) > tiny, z / np.where(np.abs(ref) > tiny, ref, 1.0), 0.0)
@@ -140,11 +165,10 @@ class NoiseRealisation:
         return (spectral_product(f, spec, spec, psd), spectral_product(f, spec, ss, psd),
                 4 * f.size)
 
-    def summary(self, spec, data, n_uniform, refine_to_s):
+    def summary(self, spec, data, n_bins, refine_to_s):
         u = [whitened_series(self.f, c, self.dt_s, self.n_fft, self.noise)[:self.n_samples]
              for c in spec]
-        edges = bin_edges(data.t_end_s, n_uniform, refine_to_s,
-                          plunged=data.t_end_s < data.t_obs_s)
+        edges = bin_edges(data, n_bins, refine_to_s)
         return summary_coefficients(u, self.dt_s, self.taper, edges, data, self.noise)
 
 
@@ -158,7 +182,7 @@ def periodogram_ratio(f, spec, t_s, noise, n_bands=8):
     return edges, ratio, np.bincount(band, minlength=n_bands)
 
 
-def noise_dataset(case_like, seed, n_uniform, refine_to_s, attrs, reference_theta=None):
+def noise_dataset(case_like, seed, n_bins, refine_to_s, attrs, reference_theta=None):
     """``results/{case}/noise{seed}/noise_{model}.nc``: the realisation of ``seed`` for a
     case's injection (``likelihood.CaseLikelihood``) on its exact inner product's frequencies
     (regenerated from the seed, not stored), its exact <n|n>, <n|s> and <n|n> / n_dof, its
@@ -179,7 +203,7 @@ def noise_dataset(case_like, seed, n_uniform, refine_to_s, attrs, reference_thet
     nn, ns, n_dof = real.constants(spec, (s1, s2))
     ref = (case_like.fast.data if reference_theta is None
            else case_like.reference(np.asarray(reference_theta, float)).data)
-    t_p, coef = real.summary(spec, ref, n_uniform, refine_to_s)
+    t_p, coef = real.summary(spec, ref, n_bins, refine_to_s)
     edges, ratio, counts = periodogram_ratio(real.f, spec, real.n_fft * dt_s, noise)
     if not (np.all(np.isfinite(coef)) and math.isfinite(nn) and math.isfinite(ns)):
         raise RuntimeError(f"case {case.get('name', '')}: non-finite noise summary")
@@ -202,17 +226,22 @@ def noise_dataset(case_like, seed, n_uniform, refine_to_s, attrs, reference_thet
                      "nn_over_n_dof_sigma": math.sqrt(2.0 / n_dof),
                      "reference": ("the injection" if reference_theta is None else
                                    "the power-law template at reference_theta"),
-                     "reference_theta": (np.asarray(reference_theta, float) if reference_theta
-                                         is not None else np.zeros(0)),
-                     "n_bins_uniform": int(n_uniform), "refine_to_s": float(refine_to_s)})
+                     "n_bins": int(n_bins), "refine_to_s": float(refine_to_s)})
+    if reference_theta is not None:
+        ds.attrs["reference_theta"] = np.asarray(reference_theta, float)
     return ds
 
 
+def noise_terms(ds):
+    """The noise summary of a ``noise_dataset`` as ``CaseLikelihood`` takes it."""
+    return {"noise_seed": int(ds.attrs["noise_seed"]), "t_points": ds["t_point"].values,
+            "coefficients": ds["coefficient_real"].values + 1j * ds["coefficient_imag"].values,
+            "nn": float(ds.attrs["nn"]), "ns": float(ds.attrs["ns"])}
+
+
 def read_noise(path):
-    """The noise summary of ``noise_dataset`` as ``CaseLikelihood`` takes it."""
+    """``noise_terms`` of a noise file."""
     import xarray as xr
 
     with xr.open_dataset(path) as ds:
-        return {"noise_seed": int(ds.attrs["noise_seed"]), "t_points": ds["t_point"].values,
-                "coefficients": ds["coefficient_real"].values + 1j * ds["coefficient_imag"].values,
-                "nn": float(ds.attrs["nn"]), "ns": float(ds.attrs["ns"])}
+        return noise_terms(ds)

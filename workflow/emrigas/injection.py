@@ -24,14 +24,6 @@ def time_grid(case, dt_s):
     return np.arange(0.0, case["T_obs"] * YRSID_SI, dt_s)
 
 
-def taper_fraction(case, wf_cfg):
-    """Tukey alpha of a case's window over its samples 0 .. (n - 1) dt: each cosine ramp lasts
-    ``waveform.taper_s``, so alpha = 2 taper_s / ((n - 1) dt)."""
-    dt_s = wf_cfg["dt_s"]
-    t_w = (time_grid(case, dt_s).size - 1) * dt_s
-    return min(1.0, 2.0 * float(wf_cfg.get("taper_s", 0.0)) / t_w)
-
-
 def channels(case, inspiral, d_l_gpc, dt_s):
     """(t [s], h_I, h_II) of a case's inspiral at distance d_l_gpc on ``time_grid`` (zero
     after the end of the inspiral)."""
@@ -62,10 +54,10 @@ def calibrate_distance(case, inspiral, dt_s, noise, taper=0.0, n_envelope=20001)
     t, h1, h2 = channels(case, inspiral, 1.0, dt_s)
     ramp_start = (1.0 - 0.5 * taper) * t[-1]
     if inspiral.t_end_s < t[-1] and inspiral.t_end_s > ramp_start:
-        raise ValueError(f"config key waveform.taper_s: the window's closing ramp starts at "
+        raise ValueError(f"config key waveform.taper: the window's closing ramp starts at "
                          f"{ramp_start:.6g} s, before the plunge at {inspiral.t_end_s:.6g} s: "
-                         f"it would taper the loudest cycles (allowed: a ramp shorter than "
-                         f"{t[-1] - inspiral.t_end_s:.6g} s)")
+                         f"it would taper the loudest cycles (allowed: taper < "
+                         f"{2 * (t[-1] - inspiral.t_end_s) / t[-1]:.6g})")
     f, spec = channel_spectra((h1, h2), dt_s, taper)
     snr_1 = np.sqrt(spectral_product(f, spec, spec, noise.psd(f)))
     d_l = snr_1 / case["snr"]
@@ -244,6 +236,6 @@ def injection_from_config(config, name, root="."):
     inspiral = run_case(case, flux, torque, config["trajectory"]).dense
     wf = config["waveform"]
     noise = noise_from_config(wf, case["T_obs"] * YRSID_SI)
-    distance = calibrate_distance(case, inspiral, wf["dt_s"], noise, taper_fraction(case, wf))
+    distance = calibrate_distance(case, inspiral, wf["dt_s"], noise, wf.get("taper", 0.0))
     return {"case": case, "flux": flux, "torque": torque, "table": table,
             "inspiral": inspiral, "noise": noise, "distance": distance}

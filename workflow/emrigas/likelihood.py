@@ -22,7 +22,7 @@ from numba import njit
 
 from .constants import GPC_S, MTSUN_SI, YRSID_SI
 from .fluxes import flux_at_spin
-from .injection import InjectionData, channels, data_node, taper_fraction
+from .injection import InjectionData, channels, data_node
 from .inner_products import (channel_spectra, gauss_legendre, inner_product_fft,
                              spectral_product, tukey_weight)
 from .noise import noise_from_config, psd_value
@@ -30,7 +30,7 @@ from .orbits import dL_dr, r_isco
 from .parameters import MAX_TORQUE_RATIO, case_parameters, domain_ok, in_domain, physical
 from .torques import POWER_LAW, TorqueModel
 from .trajectory import integrate_inspiral, tolerances, torques_at
-from .waveform import envelope_node, sky_frame
+from .waveform import envelope_node, observed_frequency, sky_frame
 
 
 @njit(cache=True)
@@ -66,7 +66,8 @@ def _series(a, xx, p):
 @njit(cache=True)
 def _time_to_x(a, half, t_top, tau, xx, p):
     """x in [-1, 1] where t(x) = t_top + half int_x^1 p = tau, for the Legendre series ``a``
-    of a panel's -dt/dr, by bracketed Newton iteration from ``xx``."""
+    of a panel's -dt/dr, by bracketed Newton iteration from ``xx``, to |dx| < 1e-12 (the
+    round-off of t ~ 1e7 M1 limits x to ~1e-14; 1e-12 is 1e-6 s of a 0.1-yr panel)."""
     lo, hi = -1.0, 1.0
     for _ in range(50):
         slope, tail = _series(a, xx, p)
@@ -75,12 +76,10 @@ def _time_to_x(a, half, t_top, tau, xx, p):
             lo = xx
         else:
             hi = xx
-        nxt = xx + resid / (half * slope)
-        if not (lo < nxt < hi):
-            nxt = 0.5 * (lo + hi)
-        if abs(nxt - xx) < 1e-15:
-            return nxt
-        xx = nxt
+        step = resid / (half * slope)
+        if abs(step) < 1e-12:  # before the bracket test: a zero residual is no reason to bisect
+            return xx + step
+        xx = xx + step if lo < xx + step < hi else 0.5 * (lo + hi)
     return xx
 
 
@@ -122,7 +121,8 @@ def _noise_points(ip, t_lo, t_hi, last, het, a1, a2, a3, half, t_top, phi_top, m
             _, tail = _series(a2, xx, p)
             e1, e2, doppler, f = envelope_node(t_pts[ip], om, m1_s, m2_over_d, sky)
             psi = 2.0 * (phi_top + half * tail) + doppler
-            g = complex(math.cos(psi), math.sin(psi)) / math.sqrt(psd_value(f, noise_code, t_obs_yr))
+            s = psd_value(observed_frequency(t_pts[ip], f, sky), noise_code, t_obs_yr)
+            g = complex(math.cos(psi), math.sin(psi)) / math.sqrt(s)
             total += (coef[0, ip] * e1 * g + coef[1, ip] * e2 * g).real
         ip += 1
     return total, ip
@@ -343,7 +343,7 @@ class CaseLikelihood:
         self.traj_cfg, self.wf_cfg, self.d_l_gpc = dict(traj_cfg), dict(wf_cfg), float(d_l_gpc)
         self.stop_offset = self.traj_cfg.get("stop_offset", 1e-3)
         self.noise = noise_from_config(wf_cfg, case["T_obs"] * YRSID_SI)
-        self.taper = taper_fraction(case, wf_cfg)
+        self.taper = float(wf_cfg.get("taper", 0.0))
         self.theta_injection = case_parameters(case, d_l_gpc, *expected)
         self.noisy = noisy
         terms = None if noisy is None else (noisy["t_points"], noisy["coefficients"],

@@ -197,3 +197,27 @@ def disk_figure(datasets, case, surrogate=False):
     fig.suptitle(title, fontsize=9, color="darkred" if surrogate else "k")
     fig.tight_layout()
     return fig
+
+
+def pp_figure(quantiles, names, pvalues, combined, level=0.9, title=""):
+    """P-P plot of a coverage test: for each parameter the fraction of injections whose true
+    value lies below the X quantile of its marginal posterior, against X, with the central
+    ``level`` band of N uniform quantiles (``coverage.pp_band``) and the KS p-values."""
+    from .coverage import pp_band
+
+    n = quantiles.shape[0]
+    x = np.linspace(0.0, 1.0, 201)
+    lo, hi = pp_band(n, x, level)
+    fig, ax = plt.subplots(figsize=(6.4, 6.0))
+    ax.fill_between(x, lo, hi, color="0.85", label=f"{level:.0%} band for N = {n}")
+    cmap = plt.get_cmap("tab20")
+    for k, name in enumerate(names):
+        frac = np.array([np.mean(quantiles[:, k] <= v) for v in x])
+        ax.plot(x, frac, color=cmap(k % 20), lw=1.2, label=f"{name} (p = {pvalues[k]:.2f})")
+    ax.plot([0, 1], [0, 1], "k--", lw=0.8)
+    ax.set(xlim=(0, 1), ylim=(0, 1), xlabel="credible level X",
+           ylabel="fraction of injections with truth below the X quantile",
+           title=title or f"P-P test, {n} injections: combined p = {combined:.3f}")
+    ax.legend(fontsize=7, ncol=2, loc="upper left")
+    fig.tight_layout()
+    return fig

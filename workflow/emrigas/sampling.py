@@ -130,6 +130,20 @@ class Box:
         return lo, hi
 
 
+def fit_box_basis(fit, box_floor):
+    """(best fit, injection, whitened parameter indices, basis 12 x n, Fisher sigma) of a
+    ``fit_{model}.nc`` dataset: its whitened directions, each scaled to its line width but
+    not below ``box_floor`` (along a curved degeneracy the posterior reaches beyond its
+    straight-line width). The box of every posterior (``sampling.initial_box``)."""
+    white = [PARAMETERS.index(p) for p in fit["parameter"].values]
+    scale = np.maximum(fit["line_width"].values.mean(axis=1), box_floor)
+    basis = np.zeros((len(PARAMETERS), len(white)))
+    basis[white] = fit["whitening_basis"].values * scale
+    sigma = np.full(len(PARAMETERS), np.nan)
+    sigma[white] = fit["sigma"].values
+    return fit["theta_best"].values, fit["theta_injection"].values, white, basis, sigma
+
+
 def initial_box(center, basis, white, spec, limits, fixed=None):
     """The first box around ``center`` (12-vector): ``basis`` (12 x len(white)) the scaled
     whitened directions of the fit over the parameter indices ``white``; ``spec`` the merged

@@ -104,6 +104,15 @@ def envelope_node(t, om, m1_s, m2_over_d, sky):
 
 
 @njit(cache=True)
+def observed_frequency(t, f_gw, sky):
+    """f_gw [Hz] Doppler-shifted by LISA's orbital motion at time t [s]: the frequency of
+    e^{i Psi}, f_gw + (1 / 2 pi) d Phi_D / dt (the slow f_gw drift in Phi_D neglected)."""
+    phibar = 2.0 * math.pi * t / YRSID_SI
+    sbs = math.sin(phibar) * sky[4] - math.cos(phibar) * sky[5]  # sin(phibar - phi_S)
+    return f_gw * (1.0 - 2.0 * math.pi * AU_S / YRSID_SI * sky[1] * sbs)
+
+
+@njit(cache=True)
 def _aak(t, r, phi, a, m1_msun, m2_msun, d_gpc, theta_s, phi_s, theta_k, phi_k, h1, h2):
     m1_s = m1_msun * MTSUN_SI
     m2_over_d = m2_msun * MTSUN_SI / (d_gpc * GPC_S)

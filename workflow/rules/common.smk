@@ -39,6 +39,7 @@ DISK_MODELS = ["constant_mach", "constant_opacity", "constant_opacity_printed"]
 
 wildcard_constraints:
     case="|".join(map(re.escape, CASES)),
+    seed=r"\d+",
     table="|".join(map(re.escape, TABLES)) or "NO_TABLES",
     model="|".join(MODELS),
 
@@ -47,9 +48,24 @@ wildcard_constraints:
 FLUX = select(config["flux"], ["model", "table"])
 TOLERANCES = select(config["trajectory"], ["rtol", "atol_r", "atol_phi", "stop_offset"])
 TRAJECTORY = select(config["trajectory"], ["rtol", "atol_r", "atol_phi", "stop_offset", "output_dt_s"])
-NOISE = select(config["waveform"], ["noise_curve", "confusion", "taper_s", "dt_s"])
+NOISE = select(config["waveform"], ["noise_curve", "confusion", "taper", "dt_s"])
 SAMPLER = select(config["sampler"], ["nlive", "bound", "sample", "dlogz", "seed", "walks", "maxcall"])
 EDGE = config["sampler"]["edge"]
+HETERODYNE = select(config["noise"], ["n_bins", "refine_to_s"])
+NOISY_CHECK = {"check_points": config["noise"]["check_points"],
+               "check_radius": config["likelihood"]["check_radius"],
+               "seed": config["likelihood"]["seed"]}
+NOISE_MODELS = config["noise"]["models"]
+COVERAGE = config.get("coverage", {})
+# noisy analyses (case, seed): each case's own noise_seeds (default target) and noise.study
+CASE_RUNS = [(c, s) for c in CASES for s in config["cases"][c].get("noise_seeds", [])]
+STUDY_RUNS = [(c, s) for c in config["noise"]["study"]["cases"]
+              for s in config["noise"]["study"]["seeds"]]
+
+
+def noisy_products(kind, runs):
+    """results/{case}/noise{seed}/{kind}_{model}.nc of each run and noisy model."""
+    return [f"results/{c}/noise{s}/{kind}_{m}.nc" for c, s in runs for m in NOISE_MODELS]
 
 
 def case_params(*groups):
@@ -120,4 +136,6 @@ def final_targets():
     targets += CHECKS
     targets += paper_figures()
     targets += ["results/paper/claims.md", "results/paper/table1.tex", "results/paper/index.md"]
+    targets += noisy_products("posterior", CASE_RUNS)
+    targets += noisy_products("likelihood_check", CASE_RUNS)
     return targets

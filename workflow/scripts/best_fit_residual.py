@@ -48,7 +48,7 @@ variables["peak_I_injection"] = ("bin", np.maximum.reduceat(np.abs(exact.data[0]
 ds = xr.Dataset(variables, coords={"t_bin": ("bin", exact.grid[edges[:-1]],
                                              {"units": "s", "long_name": "start of each bin"})})
 ds.attrs.update(attrs)
-ds.attrs.update({"noise_curve": like.noise.label, "taper_s": wf["taper_s"], "taper_fraction": like.taper, "dt_s": wf["dt_s"],
+ds.attrs.update({"noise_curve": like.noise.label, "taper": wf["taper"], "dt_s": wf["dt_s"],
                  "D_L_Gpc": like.d_l_gpc, "bins": N_BINS,
                  "snr_method": "exact FFT of the full-rate residual; the binned peaks are "
                                "for display (the full residual: python -m emrigas residual)"})

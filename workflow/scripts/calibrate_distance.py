@@ -5,7 +5,7 @@ import numpy as np
 import xarray as xr
 
 from emrigas.constants import YRSID_SI
-from emrigas.injection import calibrate_distance, taper_fraction
+from emrigas.injection import calibrate_distance
 from emrigas.io import rule_logging, write_netcdf
 from emrigas.noise import noise_from_config
 from emrigas.trajectory import dense_from_dataset
@@ -17,8 +17,7 @@ case, wf = dict(sm.params.case), dict(sm.params.waveform)
 with xr.open_dataset(sm.input.trajectory) as ds:
     inspiral = dense_from_dataset(ds)
 noise = noise_from_config(wf, case["T_obs"] * YRSID_SI)
-taper = taper_fraction(case, wf)
-cal = calibrate_distance(case, inspiral, wf["dt_s"], noise, taper)
+cal = calibrate_distance(case, inspiral, wf["dt_s"], noise, wf["taper"])
 log.info("%s: D_L = %.5f Gpc for SNR %g (exact FFT, %s); envelope SNR there %.4f; by noise "
          "option: %s", sm.wildcards.case, cal["D_L_Gpc"], case["snr"], noise.label,
          cal["snr_envelope"], cal["D_L_by_noise"])
@@ -29,7 +28,7 @@ ds = xr.Dataset(
                                                     "noise curve, with or without confusion"})},
     coords={"noise_option": ("noise_option", options, {"units": "1"})},
     attrs={k: cal[k] for k in ("D_L_Gpc", "snr_exact", "snr_exact_no_taper", "snr_envelope")})
-ds.attrs.update({"snr_target": case["snr"], "noise_curve": noise.label, "taper_s": wf["taper_s"], "taper_fraction": taper,
+ds.attrs.update({"snr_target": case["snr"], "noise_curve": noise.label, "taper": wf["taper"],
                  "dt_s": wf["dt_s"], "method": "D_L = SNR_exact(1 Gpc) / target, exact FFT "
                                               "inner product of both channels"})
 write_netcdf(ds, sm.output.distance, config={"case": case, "waveform": wf},

@@ -1,6 +1,8 @@
-"""Rule script: fast versus exact ln L at points inside the 3-sigma likelihood region of the
-torque model around its best fit (fit_torque.nc: directions from its whitened Fisher basis,
-radii where ln L has fallen by rho^2 / 2, rho uniform in [0, 3]), for the case's own data."""
+"""Rule script: fast versus exact ln L for a case's data. Noise-free data: at points inside
+the 3-sigma likelihood region of the torque model around its best fit (fit_torque.nc:
+directions from its whitened Fisher basis, radii where ln L has fallen by rho^2 / 2, rho
+uniform in [0, 3]). Noisy data (input ``noise``): at the best fit and at samples drawn from
+the model's posterior (input ``posterior``), where the heterodyned noise term must hold."""
 
 import time
 
@@ -21,10 +23,21 @@ with xr.open_dataset(sm.input.fit) as fit:
     center, truth = fit["theta_best"].values, fit["theta_injection"].values
     basis = np.zeros((len(PARAMETERS), fit.sizes["parameter"]))
     basis[[INDEX[p] for p in fit["parameter"].values]] = fit["whitening_basis"].values
+noise = sm.input.get("noise")
 like = case_likelihood_from_files(case, sm.input.trajectory, sm.input.distance, sm.params.flux,
-                                  sm.params.trajectory, sm.params.waveform, truth[10:])
-points = contour_points(like.fast, center, basis, opts["check_points"], opts["check_radius"],
-                        opts["seed"])
+                                  sm.params.trajectory, sm.params.waveform, truth[10:],
+                                  noise=noise)
+if noise:
+    with xr.open_dataset(sm.input.posterior) as post:
+        samples = post["samples"].values
+    pick = np.random.default_rng(opts["seed"]).choice(samples.shape[0], opts["check_points"],
+                                                       replace=False)
+    points = np.vstack([center, samples[pick]])
+    center_kind = "best fit on the noisy data, then posterior samples"
+else:
+    points = contour_points(like.fast, center, basis, opts["check_points"],
+                            opts["check_radius"], opts["seed"])
+    center_kind = "best fit of the torque model (fit_torque.nc)"
 like.fast(center)  # compiled kernels loaded before timing
 fast, exact, t_fast, t_exact = [], [], 0.0, 0.0
 for theta in points:
@@ -54,19 +67,21 @@ ds = xr.Dataset(
      "difference": ("point", diff, {"units": "1", "long_name": "lnL_fast - lnL_exact"})},
     coords={"point": ("point", np.arange(points.shape[0]), {"units": "1"}),
             "parameter": ("parameter", list(PARAMETERS), {"units": "1"})})
-ds.attrs.update({"center_kind": "best fit of the torque model (fit_torque.nc)",
-                 "points": "inside the likelihood region of radius_sigma (fisher.contour_points)",
+ds.attrs.update({"center_kind": center_kind,
+                 "points": ("posterior samples" if noise else
+                            "inside the likelihood region of radius_sigma (fisher.contour_points)"),
+                 "noise_seed": int(sm.wildcards.seed) if noise else -1,
                  "n_outside_domain": int(outside.sum()),
                  "max_abs_difference": float(np.max(np.abs(diff))),
                  "kendall_tau": tau, "same_order": same_order,
                  "radius_sigma": opts["check_radius"],
                  "fast_s_per_call": t_fast / len(points), "exact_s_per_call": t_exact / len(points),
-                 "noise_curve": like.noise.label, "taper_s": sm.params.waveform["taper_s"],
-                 "taper_fraction": like.taper,
+                 "noise_curve": like.noise.label, "taper": sm.params.waveform["taper"],
                  "D_L_Gpc": like.d_l_gpc})
 write_netcdf(ds, sm.output.check, config={"case": case, "likelihood": opts,
                                           "waveform": sm.params.waveform,
                                           "trajectory": sm.params.trajectory},
              inputs={"fit": sm.input.fit, "trajectory": sm.input.trajectory,
-                     "distance": sm.input.distance},
+                     "distance": sm.input.distance, "noise": noise or "none",
+                     "posterior": sm.input.get("posterior") or "none"},
              allow_nonfinite=("lnL_fast", "lnL_exact"))

@@ -10,8 +10,9 @@ import xarray as xr
 
 from emrigas.io import rule_logging, write_netcdf
 from emrigas.likelihood import case_likelihood_from_files
-from emrigas.parameters import INDEX, PARAMETERS, physical_limits
-from emrigas.sampling import initial_box, posterior_dataset, sample_with_edge_test
+from emrigas.parameters import INDEX, physical_limits
+from emrigas.sampling import (fit_box_basis, initial_box, posterior_dataset,
+                              sample_with_edge_test)
 
 sm = snakemake  # noqa: F821
 log = rule_logging(sm)
@@ -19,26 +20,20 @@ log = rule_logging(sm)
 case, model = dict(sm.params.case), sm.wildcards.model
 settings, seed = dict(sm.params.sampler), sm.params.sampler.get("seed", 0)
 with xr.open_dataset(sm.input.fit) as fit:
-    best = fit["theta_best"].values
-    truth = fit["theta_injection"].values
-    white = [INDEX[p] for p in fit["parameter"].values]
-    # the fit's whitened directions, each scaled to its line width, but not below box_floor
-    # (along a curved degeneracy the posterior reaches far beyond its straight-line width)
-    scale = np.maximum(fit["line_width"].values.mean(axis=1), sm.params.box_floor)
-    basis = np.zeros((len(PARAMETERS), len(white)))
-    basis[white] = fit["whitening_basis"].values * scale
-    fisher_sigma = np.full(len(PARAMETERS), np.nan)
-    fisher_sigma[white] = fit["sigma"].values
+    best, truth, white, basis, fisher_sigma = fit_box_basis(fit, sm.params.box_floor)
+noise = sm.input.get("noise")
 like = case_likelihood_from_files(case, sm.input.trajectory, sm.input.distance, sm.params.flux,
-                                  sm.params.trajectory, sm.params.waveform, truth[10:])
+                                  sm.params.trajectory, sm.params.waveform, truth[10:],
+                                  noise=noise)
 limits = physical_limits(like.flux.spin_range, sm.params.reference_prior)
 fixed = {INDEX["A"]: 0.0, INDEX["n"]: 0.0} if model == "vacuum" else {}
 box = initial_box(best, basis, white, dict(sm.params.priors), limits, fixed)
 # the checkpoint belongs to exactly these inputs (by content), settings and seed
+hashed = ("fit", "trajectory", "distance") + (("noise",) if noise else ())
 identity = {"case": case, "model": model, "waveform": sm.params.waveform,
             "trajectory": sm.params.trajectory, "flux": sm.params.flux,
             "inputs": {k: hashlib.sha256(open(sm.input[k], "rb").read()).hexdigest()
-                       for k in ("fit", "trajectory", "distance")}}
+                       for k in hashed}}
 res, box, rounds = sample_with_edge_test(
     like.fast, box, best, settings, dict(sm.params.edge), limits, sm.params.checkpoints,
     identity, seed=seed, checkpoint_every=sm.config["sampler"].get("checkpoint_every", 60),
@@ -47,6 +42,7 @@ ds = posterior_dataset(res, box, rounds, truth, best, fisher_sigma, settings,
                        dict(sm.params.edge),
                        {"model": model, "case": sm.wildcards.case, "D_L_Gpc": like.d_l_gpc,
                         "noise_curve": like.noise.label,
+                        "noise_seed": -1 if not noise else int(sm.wildcards.seed),
                         "lnL_failed_quadrature": like.fast.n_failed}, seed)
 if not ds.attrs["contained"]:
     log.warning("the posterior still touches %s after %d rounds: flagged contained = False",
@@ -57,7 +53,7 @@ write_netcdf(ds, sm.output.posterior, config={"case": case, "sampler": settings,
                                               "waveform": sm.params.waveform,
                                               "trajectory": sm.params.trajectory},
              inputs={"fit": sm.input.fit, "trajectory": sm.input.trajectory,
-                     "distance": sm.input.distance},
+                     "distance": sm.input.distance, "noise": noise or "none"},
              # -inf: outside the template's domain; NaN: a parameter not in the Fisher matrix
              allow_nonfinite=("raw_logl", "raw_logwt", "fisher_sigma"))
 for r in rounds:

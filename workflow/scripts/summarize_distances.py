@@ -11,7 +11,7 @@ for case, path in zip(sm.params.cases, sm.input.distances):
     with xr.open_dataset(path) as ds:
         at = ds.attrs
         paper = sm.params.paper[case]
-        row = {"case": case, "noise_curve": at["noise_curve"], "taper_s": at["taper_s"],
+        row = {"case": case, "noise_curve": at["noise_curve"], "taper": at["taper"],
                "snr_exact": f"{at['snr_exact']:.4f}",
                "snr_exact_no_taper": f"{at['snr_exact_no_taper']:.4f}",
                "snr_envelope": f"{at['snr_envelope']:.4f}", "D_L_Gpc": f"{at['D_L_Gpc']:.4f}",

@@ -1,0 +1,65 @@
+r"""Coverage (P-P) test of the whole inference chain (``docs/physics.md`` section 12).
+
+Injections theta_i are drawn from the very prior the sampler uses: uniform in a fixed box
+theta = theta_0 + B z, z in [-w, w]^12 about a case's binary (B: the whitened directions of
+its torque-model fit scaled to their line widths), truncated where ln L is -inf (outside the
+template's domain, the physical limits or its torque regime). Each injection is a power-law
+template in its own seeded noise realisation, sampled with all 12 parameters in that box
+(no edge test: the prior must stay what the injections were drawn from). If the posteriors
+are calibrated, the quantile of each true value in its marginal posterior,
+
+    u_ik = sum_j w_j [theta_jk < theta_ik]        (weighted samples j of injection i),
+
+is uniform on [0, 1] over injections for every parameter k: the fraction of injections with
+u_ik <= X is X for every credible level X. A Kolmogorov-Smirnov test per parameter and
+Fisher's combination of the 12 p-values quantify it, as in LIGO/LISA P-P tests.
+"""
+
+import numpy as np
+
+from .parameters import PARAMETERS, in_domain
+
+
+def draw_injection(box, rng, valid, max_tries=10000):
+    """theta uniform over the box's sampling coordinates, redrawn until ``valid(theta)`` (and
+    the box's limits) hold: a draw from the prior the sampler sees. Returns (theta, tries)."""
+    for tries in range(1, max_tries + 1):
+        x = box.lower + rng.uniform(size=box.lower.size) * (box.upper - box.lower)
+        theta = box.theta(x)[0]
+        if box.inside_limits(theta) and valid(theta):
+            return theta, tries
+    raise RuntimeError(f"no valid injection in {max_tries} draws from the coverage box")
+
+
+def valid_template(flux, stop_offset):
+    """theta where the fast ln L is finite: inside the domain and the torque regime."""
+    from .likelihood import within_torque_regime
+
+    def valid(theta):
+        return (in_domain(theta, flux.spin_range, stop_offset)
+                and within_torque_regime(theta, flux, stop_offset))
+    return valid
+
+
+def truth_quantiles(samples, weights, truth):
+    """u_k = posterior mass below truth_k for each column k of weighted samples."""
+    w = np.asarray(weights, float) / np.sum(weights)
+    return np.array([np.sum(w[samples[:, k] < truth[k]]) for k in range(samples.shape[1])])
+
+
+def pp_band(n, x, level=0.9):
+    """(lower, upper) of the fraction of n uniform quantiles below each x: the central
+    ``level`` interval of Binomial(n, x) / n (the band a calibrated P-P curve stays in)."""
+    from scipy.stats import binom
+
+    lo = binom.ppf(0.5 * (1 - level), n, x) / n
+    hi = binom.ppf(0.5 * (1 + level), n, x) / n
+    return lo, hi
+
+
+def ks_pvalues(quantiles):
+    """(per-parameter KS p-values against U[0, 1], Fisher's combined p-value)."""
+    from scipy.stats import combine_pvalues, kstest
+
+    p = np.array([kstest(quantiles[:, k], "uniform").pvalue for k in range(quantiles.shape[1])])
+    return p, float(combine_pvalues(p, method="fisher").pvalue)

@@ -1,0 +1,51 @@
+"""Rule script: the coverage test's P-P table and figure from every injection (emrigas.coverage):
+results/coverage/pp.nc (the quantile of each true value per injection and parameter, and the
+KS p-values), results/coverage/ks.csv and the P-P figure."""
+
+import csv
+
+import numpy as np
+import xarray as xr
+
+from emrigas.coverage import ks_pvalues
+from emrigas.io import rule_logging, write_netcdf
+from emrigas.plotting import pp_figure, save_figure
+
+sm = snakemake  # noqa: F821
+log = rule_logging(sm)
+
+quantiles, truths, snr, calls, contained = [], [], [], [], []
+for path in sm.input.injections:
+    with xr.open_dataset(path) as ds:
+        names = list(ds["parameter"].values)
+        quantiles.append(ds["truth_quantile"].values)
+        truths.append(ds["injection"].values)
+        snr.append(ds.attrs["snr_optimal"])
+        calls.append(int(ds["round_calls"].values.sum()))
+q = np.array(quantiles)
+p, combined = ks_pvalues(q)
+log.info("%d injections; KS p-values %s; combined (Fisher) %.4f", q.shape[0],
+         dict(zip(names, np.round(p, 3).tolist())), combined)
+ds = xr.Dataset(
+    {"truth_quantile": (("injection", "parameter"), q, {"units": "1", "long_name":
+                        "posterior mass below the true value"}),
+     "truth": (("injection", "parameter"), np.array(truths), {"units": "see parameter_units"}),
+     "snr_optimal": ("injection", snr, {"units": "1"}),
+     "likelihood_calls": ("injection", calls, {"units": "1"}),
+     "ks_pvalue": ("parameter", p, {"units": "1", "long_name": "KS test against U[0, 1]"})},
+    coords={"injection": ("injection", np.arange(q.shape[0]), {"units": "1"}),
+            "parameter": ("parameter", names, {"units": "1"})},
+    attrs={"combined_pvalue": combined, "combination": "Fisher (scipy.stats.combine_pvalues)",
+           "case": sm.params.case_name})
+write_netcdf(ds, sm.output.pp, config={"coverage": dict(sm.params.coverage)},
+             inputs={"injections": f"{len(sm.input.injections)} files "
+                                   "results/coverage/injections/*.nc"})
+with open(sm.output.ks, "w", newline="") as fh:
+    writer = csv.writer(fh)
+    writer.writerow(["parameter", "ks_pvalue"])
+    writer.writerows([[n, f"{v:.4f}"] for n, v in zip(names, p)])
+    writer.writerow(["combined (Fisher)", f"{combined:.4f}"])
+fig = pp_figure(q, names, p, combined,
+                title=f"P-P test of {sm.params.case_name}'s binary, {q.shape[0]} injections in "
+                      f"noise: combined p = {combined:.3f}")
+save_figure(fig, sm.output.pdf, sm.output.png)
