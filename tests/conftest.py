@@ -7,6 +7,20 @@ ROOT = Path(__file__).resolve().parents[1]
 TABLE = ROOT / "resources" / "fluxes" / "teukolsky_circular_equatorial.nc"
 
 
+def pytest_addoption(parser):
+    parser.addoption("--run-slurm", action="store_true",
+                     help="run the tests marked slurm (a local SLURM cluster, as root)")
+
+
+def pytest_collection_modifyitems(config, items):
+    if config.getoption("--run-slurm"):
+        return
+    skip = pytest.mark.skip(reason="needs --run-slurm (starts a local SLURM cluster as root)")
+    for item in items:
+        if "slurm" in item.keywords:
+            item.add_marker(skip)
+
+
 @pytest.fixture(scope="session")
 def root():
     return ROOT

@@ -329,9 +329,13 @@ def integrate_inspiral(m1_msun, q, a, r0, phi0, t_obs_s, flux, torque, t_out_s=N
     r_stop = r_isco(a) + stop_offset
     if not r0 > r_stop:
         raise ValueError(f"r0 = {r0} must exceed r_isco + stop_offset = {r_stop}")
-    (r_out, p_out, t_end, r_end, p_end, status, n_steps, seg_t, seg_h, seg_c) = _integrate(
-        float(r0), float(phi0), float(t_obs_s) / m_s, r_stop, rtol, atol_r, atol_phi,
-        max_steps, t_out, float(a), float(q), *flux.args, *torque.args)
+    try:
+        (r_out, p_out, t_end, r_end, p_end, status, n_steps, seg_t, seg_h, seg_c) = _integrate(
+            float(r0), float(phi0), float(t_obs_s) / m_s, r_stop, rtol, atol_r, atol_phi,
+            max_steps, t_out, float(a), float(q), *flux.args, *torque.args)
+    except ZeroDivisionError as err:  # dr/dt = 0: an outward torque balancing the GW flux
+        raise RuntimeError(f"the orbit stops shrinking (torque {torque.label} balances the "
+                           f"GW flux): {err}") from None
     if status == STATUS_MAX_STEPS:
         raise RuntimeError(f"inspiral not finished after {max_steps} steps (t = {t_end * m_s} s)")
     covered = t_out <= t_end
