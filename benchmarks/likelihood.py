@@ -1,5 +1,7 @@
 """Benchmark: the fast ln L of case 1 (4 yr) on one core, this checkout against a baseline
-revision measured side by side in one run, plus the exact FFT ln L for scale.
+revision measured side by side in one run, plus the exact FFT ln L for scale and this
+checkout's fast ln L on noisy data (the heterodyned noise term, `noise.n_bins` of the config)
+against its noise-free one.
 
 Run: `python benchmarks/likelihood.py [--baseline 74ad8c9] [--repeat 3000]`. The baseline's
 package is extracted with `git archive` into a temporary directory and timed in a subprocess
@@ -67,12 +69,30 @@ if {exact}:
     t0 = time.perf_counter()
     out["lnL_exact"] = float(like.exact(theta))
     out["exact_s"] = time.perf_counter() - t0
+if {noisy}:
+    from emrigas.heterodyne import noise_dataset, noise_terms
+    ds = noise_dataset(like, 1, cfg["noise"]["n_bins"], cfg["noise"]["refine_to_s"], {{}},
+                       reference_theta=like.theta_injection)
+    noisy = case_likelihood(case, inspiral, 2.286, flux, cfg["trajectory"], cfg["waveform"],
+                            (amp, n), noisy=noise_terms(ds))
+    noisy.fast(theta)
+    times = []
+    for _ in range({repeat}):
+        t0 = time.perf_counter()
+        noisy.fast(theta)
+        times.append(time.perf_counter() - t0)
+    out["noisy_median_us"] = 1e6 * statistics.median(times)
+    out["noisy_points"] = int(ds.sizes["point"])
+    out["noisy_over_noise_free"] = out["noisy_median_us"] / out["median_us"]
 print(json.dumps(out))
 """
 
 
-def measure(package_parent, version, repeat, exact):
-    code = DRIVER.format(root=str(ROOT), build=BUILD[version], repeat=repeat, exact=exact)
+def measure(package_parent, version, repeat):
+    """Time ``version``'s fast ln L; for the current checkout also the exact and noisy ones."""
+    extra = version == "current"
+    code = DRIVER.format(root=str(ROOT), build=BUILD[version], repeat=repeat, exact=extra,
+                         noisy=extra)
     env = dict(os.environ, PYTHONPATH=str(package_parent), NUMBA_NUM_THREADS="1")
     res = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, env=env,
                          check=True, timeout=1800)
@@ -90,8 +110,8 @@ def main():
                        cwd=ROOT, check=True)
         with tarfile.open(archive) as tar:
             tar.extractall(tmp, filter="data")
-        baseline = measure(Path(tmp) / "workflow", "baseline", args.repeat, False)
-    current = measure(ROOT / "workflow", "current", args.repeat, True)
+        baseline = measure(Path(tmp) / "workflow", "baseline", args.repeat)
+    current = measure(ROOT / "workflow", "current", args.repeat)
     print(json.dumps({"case": "case1", "baseline_revision": args.baseline, "baseline": baseline,
                       "current": current,
                       "speedup_median": baseline["median_us"] / current["median_us"],

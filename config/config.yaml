@@ -126,7 +126,10 @@ sampler:
   # `band` x (box width) moves `widen` times further from the best fit and the run is
   # repeated, up to `max_rounds` runs; a posterior still touching is flagged. widen = 3:
   # the degenerate directions have heavy tails that a doubling reaches only in 3-4 runs.
-  edge: {share: 0.01, band: 0.02, widen: 3.0, max_rounds: 4}
+  # Before the first run a pilot with pilot_nlive live points in the box widened pilot_widen
+  # times moves each soft bound out to where the pilot's mass ends: without it case 1's and
+  # case 3's torque posteriors took 4 and 3 full runs (1.05 and 1.41 million calls).
+  edge: {share: 0.01, band: 0.02, widen: 3.0, max_rounds: 4, pilot_nlive: 60, pilot_widen: 3.0}
   # The uniform A, n prior that ln B(torque : vacuum) is quoted for (the boxes sampled are
   # narrower; inference.csv gives ln B for both, and ln B scales as -ln(Delta A Delta n)).
   # A: the paper's disks have Type I amplitudes A_I = 6.7e-5 (case 1) to 2.0e-3 (case 3);
@@ -206,9 +209,11 @@ cases:
     # A is compatible with 0, where n is unconstrained: in the fit's whitened coordinates the
     # posterior then runs along n to its reference prior and the edge test chased it for 4
     # rounds without containing it, so n is sampled directly over the reference prior.
+    # Phi0 is degenerate with phi_K for a spin this close to the pole: sampled over its circle.
     priors:
       cos_theta_K: [0.98, 1.0]
       phi_K: [0.0, 6.283185307179586]
+      Phi0: [0.0, 6.283185307179586]
       n: [0.0, 10.0]
     torque:
       source: table

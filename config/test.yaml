@@ -43,6 +43,18 @@ sampler:
     A: [-1.0e-2, 1.0e-2]
     n: [0.0, 10.0]
 
+# Noisy data and the coverage test on the short power-law case (opt-in targets noise_study and
+# coverage; tests/test_workflow.py runs them).
+noise:
+  n_bins: 16
+  check_points: 4
+  study: {cases: [short_powerlaw], seeds: [1, 2]}
+coverage:
+  case: short_powerlaw
+  n_injections: 3
+  width_sigma: 3.0
+  seed: 7
+
 # Disk-model inversion of the (A, n) posterior (paper Sec. V, Fig. 7): log-uniform priors.
 disk:
   cases: [short_powerlaw]

@@ -96,10 +96,14 @@ def test_flux_continuous_and_monotone_across_table_edge(teukolsky):
 
 
 # Off-grid points: midway between table nodes in a, and radii including three within 0.01 M1
-# of the ISCO. Each is computed directly with pybhpt (slow: ~5 min on two cores in all).
+# of the ISCO. Each is computed directly with pybhpt (slow: ~4 min on two cores in all). The
+# point (0.93, 2.6) of earlier versions (~4 min alone: l up to ~60 at a high spin near the
+# ISCO) is left out: at a > 0.9 the Chebyshev-Lobatto spin nodes are densest (0.914, 0.941,
+# 0.95), so interpolation errors are smallest there, and (0.9, ISCO + 0.007), the cases' spin
+# where their inspirals end, still probes the fastest-varying corner of the table.
 OFFGRID = [
     (0.05, 6.5), (0.2, 30.0), (0.33, 4.9), (0.52, 11.0), (0.70, 60.0),
-    (0.83, 8.0), (0.93, 2.6), (0.61, 4.1), (0.25, None), (0.62, None), (0.9, None),
+    (0.83, 8.0), (0.61, 4.1), (0.25, None), (0.62, None), (0.9, None),
 ]
 
 

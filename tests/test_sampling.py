@@ -108,6 +108,30 @@ def test_gaussian_cut_by_its_box_is_widened_until_contained(tmp_path):
 
 
 @pytest.mark.slow
+def test_pilot_moves_the_cut_bound_before_the_first_round(tmp_path):
+    """The same cut box with a pilot: the pilot (in the box widened 3x) finds the mass below
+    the cut and moves only that bound out, so the first full round is contained (a pilot
+    that moves the wrong bound, moves hard bounds, or whose box the first round ignores would
+    need the edge test's extra rounds); the sd is the Gaussian's."""
+    mu = np.full(12, 1.0)
+    cov = np.diag(np.full(12, 0.01))
+    like = Gaussian(mu, cov)
+    box = _box(mu, cov, 6.0)
+    lower = box.lower.copy()
+    lower[3] = -1.0
+    box = replace(box, lower=lower)
+    edge = dict(EDGE, pilot_nlive=60, pilot_widen=3.0)
+    res, box, rounds = sample_with_edge_test(like, box, mu, SETTINGS, edge, {}, tmp_path,
+                                             {"test": "pilot"}, seed=3)
+    assert rounds[0]["pilot"] and len(rounds) == 2 and not rounds[-1]["touched"]
+    assert box.lower[3] <= -3.0
+    assert np.allclose(np.delete(box.lower, 3), -6.0) and np.allclose(box.upper, 6.0)
+    w = weights_of(res)
+    x = res["samples"][:, 3]
+    assert np.sqrt(w @ (x - w @ x) ** 2) == pytest.approx(1.0, rel=0.1)
+
+
+@pytest.mark.slow
 def test_periodic_peak_on_the_wrap(tmp_path):
     """phi_K has a von Mises likelihood peaked at 0 = 2 pi: with its full-circle box
     periodic, the samples on both sides of the wrap form one peak: circular mean 0, the

@@ -323,3 +323,28 @@ def test_interrupted_posterior_resumes_exactly_and_only_its_own_checkpoint(tmp_p
         r0 = ds["raw_samples"].sel(parameter="r0").values
         assert ds["prior_lower"].sel(parameter="r0") <= 8.2 <= ds["prior_upper"].sel(parameter="r0")
         assert abs(np.median(r0) - 8.2) < 0.01
+
+
+@pytest.mark.slow
+def test_noise_study_and_coverage_targets_run(test_dag):
+    """`snakemake noise_study coverage` on the test config: the noisy realisations have the
+    PSD (<n|n>/n_dof within 5 sigma of 1), the study's table has A and n rows over both
+    seeds with finite spreads, and the P-P products hold one quantile in [0, 1] per injection
+    and parameter with KS p-values (a quantile computed from the wrong samples or an injection
+    not drawn from the box would leave quantiles pinned at 0 or 1)."""
+    import csv
+
+    work = test_dag
+    _run(["noise_study", "coverage", "--cores", "2"] + TEST_CFG, work, check=True)
+    for seed in (1, 2):
+        with xr.open_dataset(work / f"results/short_powerlaw/noise{seed}/noise_torque.nc") as ds:
+            assert abs(ds.attrs["nn_over_n_dof"] - 1) < 5 * ds.attrs["nn_over_n_dof_sigma"]
+    rows = list(csv.DictReader(open(work / "results/noise/bias.csv")))
+    assert [r["parameter"] for r in rows] == ["A", "n"]
+    assert all(int(r["realisations"]) == 2 and float(r["spread_of_medians"]) > 0 for r in rows)
+    with xr.open_dataset(work / "results/coverage/pp.nc") as pp:
+        q = pp["truth_quantile"].values
+        assert q.shape == (3, 12) and np.all((q >= 0) & (q <= 1))
+        assert not np.all((q == 0) | (q == 1))
+        assert np.all((pp["ks_pvalue"].values >= 0) & (pp["ks_pvalue"].values <= 1))
+    assert (work / "results/coverage/pp.png").stat().st_size > 10_000

@@ -295,6 +295,9 @@ def claims_markdown(rows, surrogate=()):
         shown = verdict if verdict != "disagree" else "**disagree**"
         lines.append(f"| {c['where']} | {c.get('case', '')} | {value} | {shown} | {reason} |")
     lines += ["", "Verdicts: " + ", ".join(f"{k} {v}" for k, v in sorted(counts.items())), "",
+              "The paper's analyses are noise-free. Whether a bias of A or n exceeds what "
+              "detector noise alone moves the posteriors by is the companion table "
+              "`results/noise/bias.md` (opt-in: `snakemake --cores 2 noise_study`).", "",
               "## Criteria", ""]
     kinds = {c["kind"] for c, *_ in rows}
     lines += [f"- **{k}**: {v}" for k, v in CRITERIA.items() if k in kinds]

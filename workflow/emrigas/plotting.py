@@ -216,8 +216,8 @@ def pp_figure(quantiles, names, pvalues, combined, level=0.9, title=""):
         ax.plot(x, frac, color=cmap(k % 20), lw=1.2, label=f"{name} (p = {pvalues[k]:.2f})")
     ax.plot([0, 1], [0, 1], "k--", lw=0.8)
     ax.set(xlim=(0, 1), ylim=(0, 1), xlabel="credible level X",
-           ylabel="fraction of injections with truth below the X quantile",
-           title=title or f"P-P test, {n} injections: combined p = {combined:.3f}")
+           ylabel="fraction of injections with truth below the X quantile")
+    ax.set_title(title or f"P-P test, {n} injections: combined p = {combined:.3f}", fontsize=10)
     ax.legend(fontsize=7, ncol=2, loc="upper left")
     fig.tight_layout()
     return fig

@@ -357,6 +357,46 @@ def weights_of(res):
     return w / w.sum()
 
 
+def _pilot(like, box, center, settings, edge, limits, checkpoint_dir, identity, seed,
+           checkpoint_every, log, rounds):
+    """Round 0: a run with ``pilot_nlive`` live points in the box with every soft bound
+    ``pilot_widen`` times further out; each soft bound of the box is then moved out to the
+    pilot's 0.1% (99.9%) quantile of that coordinate plus a quarter of its 0.1-99.9% span (never
+    in, never beyond the pilot's box). A posterior that reaches beyond its Fisher box along a
+    curved degeneracy is then contained by the first full round instead of by several."""
+    from dynesty.utils import quantile
+
+    soft = [(name, side, 0.0) for k, name in enumerate(box.coordinates)
+            for side, hard in (("lower", box.hard_lower[k]), ("upper", box.hard_upper[k]))
+            if not hard]
+    wide = widen(box, soft, edge["pilot_widen"], limits, center)
+    pset = dict(settings, nlive=edge["pilot_nlive"])
+    run_id = digest({"identity": identity, "settings": {s: pset[s] for s in SAMPLER_KEYS
+                                                        if s in pset},
+                     "seed": seed, "round": 0, "lower": wide.lower, "upper": wide.upper,
+                     "basis": wide.basis, "center": wide.center})
+    ck = checkpoint_for(checkpoint_dir, 0, run_id, log)
+    res, info = run(Posterior(like, wide), pset, ck, seed, checkpoint_every, log)
+    w = weights_of(res)
+    x = res["samples"]
+    lo, hi = box.lower.copy(), box.upper.copy()
+    for k in range(lo.size):
+        q_lo, q_hi = quantile(x[:, k], [0.001, 0.999], weights=w)
+        margin = 0.25 * (q_hi - q_lo)
+        if not box.hard_lower[k]:
+            lo[k] = max(wide.lower[k], min(lo[k], q_lo - margin))
+        if not box.hard_upper[k]:
+            hi[k] = min(wide.upper[k], max(hi[k], q_hi + margin))
+    rounds.append({"box": wide, "fractions": edge_fractions(x, w, wide, edge["band"]),
+                   "touched": [], "checkpoint": ck, "logz": float(res["logz"][-1]),
+                   "logzerr": float(res["logzerr"][-1]), "pilot": True, **info})
+    moved = [f"{n} [{a:.3g}, {b:.3g}]" for n, a, b, a0, b0 in
+             zip(box.coordinates, lo, hi, box.lower, box.upper) if a != a0 or b != b0]
+    log.info("pilot (%d live points, %d calls, %.0f s) moved the bounds: %s", pset["nlive"],
+             info["n_likelihood_calls"], info["wall_time_s"], ", ".join(moved) or "none")
+    return replace(box, lower=lo, upper=hi)
+
+
 def sample_with_edge_test(like, box, center, settings, edge, limits, checkpoint_dir, identity,
                           seed=0, checkpoint_every=60.0, log=None):
     """Sample the posterior of ``like`` in ``box``, widening touched soft bounds and sampling
@@ -364,6 +404,9 @@ def sample_with_edge_test(like, box, center, settings, edge, limits, checkpoint_
     its box, edge fractions, touched bounds, ln Z, calls and wall time."""
     log = log or logging.getLogger(__name__)
     rounds = []
+    if edge.get("pilot_nlive"):
+        box = _pilot(like, box, center, settings, edge, limits, checkpoint_dir, identity, seed,
+                     checkpoint_every, log, rounds)
     for k in range(1, edge["max_rounds"] + 1):
         post = Posterior(like, box)
         run_id = digest({"identity": identity, "settings": {s: settings[s] for s in SAMPLER_KEYS
@@ -478,7 +521,8 @@ def posterior_dataset(res, box, rounds, truth, best, fisher_sigma, settings, edg
                 "coordinate": ("coordinate", coords, {"units": "1"}),
                 "sample": ("sample", np.arange(eq.shape[0]), {"units": "1"}),
                 "raw": ("raw", np.arange(theta.shape[0]), {"units": "1"}),
-                "round": ("round", np.arange(1, len(rounds) + 1), {"units": "1"})},
+                "round": ("round", np.arange(len(rounds)) + (0 if rounds[0].get("pilot") else 1),
+                          {"units": "1", "long_name": "sampling round (0: the pilot)"})},
         attrs=attrs)
     ds.attrs.update({
         "logz": float(res["logz"][-1]), "logzerr": float(res["logzerr"][-1]),
@@ -486,7 +530,9 @@ def posterior_dataset(res, box, rounds, truth, best, fisher_sigma, settings, edg
         "n_likelihood_calls": int(sum(r["n_likelihood_calls"] for r in rounds)),
         "n_likelihood_calls_last_round": int(last["n_likelihood_calls"]),
         "wall_time_s": float(sum(r["wall_time_s"] for r in rounds)),
-        "resumed": any(r["resumed"] for r in rounds), "rounds": len(rounds),
+        "resumed": any(r["resumed"] for r in rounds),
+        "rounds": sum(not r.get("pilot") for r in rounds),
+        "pilot_calls": int(sum(r["n_likelihood_calls"] for r in rounds if r.get("pilot"))),
         "contained": not last["touched"],
         "touching": [f"{n} {s} {f:.3f}" for n, s, f in last["touched"]] or "none",
         "sampler": "dynesty", "sampler_settings": {k: settings[k] for k in SAMPLER_KEYS

@@ -220,12 +220,14 @@ def _integrate(r0, phi0, t_max, r_stop, rtol, atol_r, atol_phi, max_steps, t_out
 @njit(cache=True)
 def _evaluate_dense(seg_t, seg_h, seg_c, t_end, t_out, slope):
     """r, Phi_phi (or with ``slope`` their time derivatives) at times t_out [M1] from stored
-    steps; NaN after t_end. Step i serves (t_i, t_i + h_i], as in the integrator."""
+    steps; NaN after t_end (to round-off: t_end_s / m1_s can exceed t_end by an ulp). Step i
+    serves (t_i, t_i + h_i], as in the integrator."""
     r = np.full(t_out.size, np.nan)
     p = np.full(t_out.size, np.nan)
+    t_last = t_end * (1.0 + 4e-16)
     for j in range(t_out.size):
         t = t_out[j]
-        if not (0.0 <= t <= t_end):
+        if not (0.0 <= t <= t_last):
             continue
         i = max(np.searchsorted(seg_t, t, side="left") - 1, 0)
         x = (t - seg_t[i]) / seg_h[i]

@@ -21,6 +21,7 @@ rule coverage_injection:
         heterodyne=HETERODYNE,
         sampler=SAMPLER,
         edge=EDGE,
+        priors=lambda wc: merged_priors(COVERAGE["case"]),
         reference_prior=config["sampler"]["reference_prior"],
         box_floor=config["sampler"]["box_floor"],
         checkpoints=lambda wc: f"checkpoints/coverage/{wc.index}",

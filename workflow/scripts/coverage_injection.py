@@ -26,7 +26,8 @@ with xr.open_dataset(sm.input.fit) as fit:
 base = case_likelihood_from_files(base_case, sm.input.trajectory, sm.input.distance,
                                   sm.params.flux, sm.params.trajectory, sm.params.waveform)
 limits = physical_limits(base.flux.spin_range, sm.params.reference_prior)
-box = initial_box(center, basis, white, {"default_width_sigma": cov["width_sigma"]}, limits)
+spec = dict(sm.params.priors, default_width_sigma=cov["width_sigma"])
+box = initial_box(center, basis, white, spec, limits)
 rng = np.random.default_rng([cov["seed"], index])
 truth, tries = draw_injection(box, rng, valid_template(base.flux, base.stop_offset))
 log.info("injection %d after %d draws: %s", index, tries,
@@ -48,7 +49,8 @@ log.info("optimal SNR %.2f; <n|n>/n_dof %.5f", snr, noise.attrs["nn_over_n_dof"]
 
 settings = dict(sm.params.sampler)
 settings.update({k: cov[k] for k in ("nlive", "maxcall") if k in cov})
-edge = dict(sm.params.edge, max_rounds=1)  # the prior is the injections' prior: never widened
+# the prior is the injections' prior: never widened, no pilot moving it
+edge = dict(sm.params.edge, max_rounds=1, pilot_nlive=0)
 identity = {"coverage": cov, "index": index, "truth": truth, "noise_seed": noise_seed}
 res, box, rounds = sample_with_edge_test(like.fast, box, center, settings, edge, limits,
                                          sm.params.checkpoints, identity, seed=index,

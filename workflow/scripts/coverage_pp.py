@@ -46,6 +46,6 @@ with open(sm.output.ks, "w", newline="") as fh:
     writer.writerows([[n, f"{v:.4f}"] for n, v in zip(names, p)])
     writer.writerow(["combined (Fisher)", f"{combined:.4f}"])
 fig = pp_figure(q, names, p, combined,
-                title=f"P-P test of {sm.params.case_name}'s binary, {q.shape[0]} injections in "
-                      f"noise: combined p = {combined:.3f}")
+                title=f"P-P test of {sm.params.case_name}'s binary, {q.shape[0]} injections "
+                      f"in noise\nKS p-values per parameter; combined (Fisher) p = {combined:.3f}")
 save_figure(fig, sm.output.pdf, sm.output.png)
