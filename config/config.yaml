@@ -206,15 +206,13 @@ cases:
     paper: {D_L_Gpc: 2.13, r0_decimals: 3}   # the paper's values, for comparison only
     # The spin is 2.3 deg from the ecliptic pole: phi_K is nearly degenerate and ln L is not
     # quadratic in cos(theta_K) at 0.9992, so the Fisher matrix has no sigma for either.
-    # A is compatible with 0, where n is unconstrained: in the fit's whitened coordinates the
-    # posterior then runs along n to its reference prior and the edge test chased it for 4
-    # rounds without containing it, so n is sampled directly over the reference prior.
     # Phi0 is degenerate with phi_K for a spin this close to the pole: sampled over its circle.
+    # (n is not: it moves with A and the masses, so sampled directly with the others whitened
+    # at fixed n the box truncates the valley; measured: n confined to 4.00-4.05.)
     priors:
       cos_theta_K: [0.98, 1.0]
       phi_K: [0.0, 6.283185307179586]
       Phi0: [0.0, 6.283185307179586]
-      n: [0.0, 10.0]
     torque:
       source: table
       table: q1e-3_alpha0.01
