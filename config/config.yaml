@@ -209,7 +209,11 @@ cases:
     # Phi0 is degenerate with phi_K for a spin this close to the pole: sampled over its circle.
     # (n is not: it moves with A and the masses, so sampled directly with the others whitened
     # at fixed n the box truncates the valley; measured: n confined to 4.00-4.05.)
+    # The weak torque leaves a curved valley reaching 20-24 whitened units along several
+    # directions (the pilot's quantiles); from +-8 the edge test needed 4 runs and still
+    # touched, so the box starts at +-16.
     priors:
+      default_width_sigma: 16.0
       cos_theta_K: [0.98, 1.0]
       phi_K: [0.0, 6.283185307179586]
       Phi0: [0.0, 6.283185307179586]
