@@ -30,7 +30,7 @@ sampler:
   bound: multi
   sample: rslice
   dlogz: 1.0
-  maxcall: 20000
+  maxcall: 400000
   checkpoint_every: 2
   seed: 1
   priors:

@@ -78,8 +78,9 @@ def test_correlated_gaussian_evidence_and_widths(tmp_path):
     expect = like.log_integral - box.log_volume
     assert abs(res["logz"][-1] - expect) < 3 * res["logzerr"][-1], (res["logz"][-1], expect)
     w = weights_of(res)
-    mean = w @ res["samples"]
-    sd = np.sqrt(w @ (res["samples"] - mean) ** 2)
+    theta = box.theta(res["samples"])  # the samples are whitened coordinates z
+    mean = w @ theta
+    sd = np.sqrt(w @ (theta - mean) ** 2)
     truth_sd = np.sqrt(np.diag(cov))
     assert np.all(np.abs(sd / truth_sd - 1) < 0.1), sd / truth_sd
     assert np.all(np.abs(mean - mu) < 0.2 * truth_sd)
@@ -88,8 +89,10 @@ def test_correlated_gaussian_evidence_and_widths(tmp_path):
 @pytest.mark.slow
 def test_gaussian_cut_by_its_box_is_widened_until_contained(tmp_path):
     """The box starts 1 sigma below the peak of one coordinate: the edge test fires on that
-    bound (only it), widens it, and the final round does not touch; that coordinate's sd is
-    then the Gaussian's (a test that never fires, or widens the wrong side, fails)."""
+    bound (only it), widens it 3x to -3 sigma, and the final round does not touch; that
+    coordinate's sd is then the Gaussian's (a test that never fires, or widens the wrong side,
+    fails). A factor of 3 rather than 2: at -2 sigma the mass in the band (1.05%) sits on
+    the 1% share, so whether a third round runs would be decided by sampling noise."""
     mu = np.full(12, 1.0)
     cov = np.diag(np.full(12, 0.01))
     like = Gaussian(mu, cov)
@@ -97,11 +100,11 @@ def test_gaussian_cut_by_its_box_is_widened_until_contained(tmp_path):
     lower = box.lower.copy()
     lower[3] = -1.0
     box = replace(box, lower=lower)
-    res, box, rounds = sample_with_edge_test(like, box, mu, SETTINGS, EDGE, {}, tmp_path,
-                                             {"test": "cut"}, seed=3)
+    res, box, rounds = sample_with_edge_test(like, box, mu, SETTINGS, dict(EDGE, widen=3.0), {},
+                                             tmp_path, {"test": "cut"}, seed=3)
     assert [t[:2] for t in rounds[0]["touched"]] == [("z3", "lower")]
     assert not rounds[-1]["touched"] and len(rounds) >= 2
-    assert box.lower[3] < -3.0 and box.upper[3] == 6.0
+    assert box.lower[3] <= -3.0 and box.upper[3] == 6.0
     w = weights_of(res)
     x = res["samples"][:, 3]
     assert np.sqrt(w @ (x - w @ x) ** 2) == pytest.approx(1.0, rel=0.1)

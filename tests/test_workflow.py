@@ -262,24 +262,25 @@ def test_interrupted_posterior_resumes_exactly_and_only_its_own_checkpoint(tmp_p
     the same seed, although the test config's call cap stops it (a cap counted from the
     resume would not). (2) Kill again, change the case's r0 and rerun: the checkpoint is
     another run's, so it is removed ("starting ... fresh") and the posterior equals a fresh
-    run's with the new r0, inside its own prior."""
+    run's with the new r0, inside its own prior and (that run not capped) centred on it."""
     import signal
     import time
 
     target = "results/short_type_II/posterior_torque.nc"
     env = dict(os.environ, PYTHONUNBUFFERED="1")
 
-    def config(r0):
+    def config(r0, maxcall):
         cfg = yaml.safe_load((ROOT / "config/test.yaml").read_text())
-        cfg["sampler"].update(checkpoint_every=0.5, maxcall=30000, nlive=50)
+        cfg["sampler"].update(checkpoint_every=0.5, maxcall=maxcall, nlive=50)
         cfg["cases"]["short_type_II"]["r0"] = r0
         return cfg
 
-    def setup(name, r0):
+    def setup(name, r0, maxcall):
         work = tmp_path / name
         work.mkdir()
         _copy_workflow(work)
-        (work / "config/run.yaml").write_text(yaml.safe_dump(config(r0), sort_keys=False))
+        (work / "config/run.yaml").write_text(yaml.safe_dump(config(r0, maxcall),
+                                                             sort_keys=False))
         return work
 
     args = [target, "--cores", "1", "--configfile", "config/run.yaml"]
@@ -298,9 +299,9 @@ def test_interrupted_posterior_resumes_exactly_and_only_its_own_checkpoint(tmp_p
         assert not (work / target).exists()
         _run(args + ["--unlock"], work, check=True)
 
-    ref = setup("ref", 8.0)
+    ref = setup("ref", 8.0, 30000)
     _run(args, ref, check=True)
-    work = setup("work", 8.0)
+    work = setup("work", 8.0, 30000)
     kill_after_checkpoint(work)
     _run(args + ["--rerun-incomplete"], work, check=True)
     log = (work / "logs/posterior/short_type_II_torque.log").read_text()
@@ -309,20 +310,22 @@ def test_interrupted_posterior_resumes_exactly_and_only_its_own_checkpoint(tmp_p
     assert rb and not ra
     assert np.array_equal(a, b) and za == zb
 
-    fresh = setup("fresh", 8.2)
+    fresh = setup("fresh", 8.2, 400000)
     _run(args, fresh, check=True)
     (work / target).unlink()
     kill_after_checkpoint(work)
-    (work / "config/run.yaml").write_text(yaml.safe_dump(config(8.2), sort_keys=False))
+    (work / "config/run.yaml").write_text(yaml.safe_dump(config(8.2, 400000), sort_keys=False))
     _run(args + ["--rerun-incomplete"], work, check=True)
     log = (work / "logs/posterior/short_type_II_torque.log").read_text()
     assert "removed stale checkpoint" in log and "starting round 1 fresh" in log
     (c, zc, _), (d, zd, rd) = _posterior(fresh / target), _posterior(work / target)
     assert not rd and np.array_equal(c, d) and zc == zd
     with xr.open_dataset(work / target) as ds:
-        r0 = ds["raw_samples"].sel(parameter="r0").values
+        assert not ds.attrs["stopped_by_maxcall"]
+        r0 = ds["samples"].sel(parameter="r0").values
         assert ds["prior_lower"].sel(parameter="r0") <= 8.2 <= ds["prior_upper"].sel(parameter="r0")
-        assert abs(np.median(r0) - 8.2) < 0.01
+        lo, hi = np.percentile(r0, [0.5, 99.5])  # 99% interval: holds 8.2, far from the old 8.0
+        assert lo <= 8.2 <= hi and lo > 8.1, (lo, hi)
 
 
 @pytest.mark.slow

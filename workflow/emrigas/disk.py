@@ -156,6 +156,9 @@ PAPER = {"slope_constant_opacity": 22 / 5, "combination_constant_mach": -2 / 7,
          "combination_constant_opacity": -1 / 3, "f_Edd_case1": 287.0}
 
 
+MIN_DISTINCT_SAMPLES = 20
+
+
 def invert(model, m1_msun, amp_samples, n_samples, log_alpha_range, log_f_range, n_grid=300):
     """Posterior of (log10 alpha, log10 f_Edd) on an n_grid x n_grid grid (module docstring).
     Returns (log10 alpha, log10 f_Edd, weights summing to 1) as flattened grid arrays."""
@@ -166,6 +169,12 @@ def invert(model, m1_msun, amp_samples, n_samples, log_alpha_range, log_f_range,
     la_g, lf_g = np.meshgrid(la, lf, indexing="ij")
     _, _, amp, n_model = model.forward(m1_msun, 10.0**la_g, 10.0**lf_g)
     samples = np.vstack([np.asarray(amp_samples, float), np.asarray(n_samples, float)])
+    distinct = np.unique(samples, axis=1).shape[1]
+    if distinct < MIN_DISTINCT_SAMPLES:
+        raise ValueError(
+            f"only {distinct} distinct posterior samples of (A, n) (at least "
+            f"{MIN_DISTINCT_SAMPLES} needed for a density estimate): the posterior run did not "
+            "converge; see its stopped_by_maxcall attribute and raise sampler.maxcall")
     scale = samples.std(axis=1)
     kde = gaussian_kde(samples / scale[:, None])
     points = np.vstack([amp.ravel() / scale[0], np.full(amp.size, n_model / scale[1])])

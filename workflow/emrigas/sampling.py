@@ -298,6 +298,11 @@ def run(post, settings, checkpoint, seed=0, checkpoint_every=60.0, log=None):
     res = sampler.results
     info = {"wall_time_s": time.perf_counter() - t0, "resumed": resumed,
             "n_likelihood_calls": int(np.sum(res["ncall"]))}
+    info["stopped_by_maxcall"] = settings.get("maxcall") is not None and \
+        info["n_likelihood_calls"] >= settings["maxcall"]
+    if info["stopped_by_maxcall"]:
+        log.warning("stopped by sampler.maxcall = %d before dlogz < %g: this posterior is not "
+                    "converged", settings["maxcall"], settings["dlogz"])
     return res, info
 
 
@@ -534,6 +539,8 @@ def posterior_dataset(res, box, rounds, truth, best, fisher_sigma, settings, edg
         "rounds": sum(not r.get("pilot") for r in rounds),
         "pilot_calls": int(sum(r["n_likelihood_calls"] for r in rounds if r.get("pilot"))),
         "contained": not last["touched"],
+        "stopped_by_maxcall": bool(last["stopped_by_maxcall"]),
+        "effective_sample_size": float(1.0 / np.sum(weights_of(res) ** 2)),
         "touching": [f"{n} {s} {f:.3f}" for n, s, f in last["touched"]] or "none",
         "sampler": "dynesty", "sampler_settings": {k: settings[k] for k in SAMPLER_KEYS
                                                    if k in settings},
