@@ -142,8 +142,31 @@ def test_test_config_dag_runs_end_to_end(test_dag):
     assert not any((work / "checkpoints").rglob("*.pkl"))
     res = _run(["-n", "--cores", "2"] + TEST_CFG, work, check=True)
     assert "Nothing to be done" in res.stdout + res.stderr
-    res = _run(["--report", "results/report.html"] + TEST_CFG, work, check=True)
-    assert (work / "results/report.html").stat().st_size > 100_000
+
+
+@pytest.mark.slow
+def test_report_builds_clean_and_shows_figures_with_captions(test_dag):
+    """`snakemake --report` on the finished test DAG: no docutils system message (an undefined
+    substitution in a caption renders one) and, in headless Chromium, the report opened on a
+    figure shows that figure's image and its caption (a caption not attached to its product, or
+    a report whose script fails, renders neither). The screenshot is left in the work copy,
+    results/report_corner_overlay.png, for a reader to look at."""
+    import importlib.util
+
+    work = test_dag
+    _run(["--report", "results/report.html"] + TEST_CFG, work, check=True)
+    html = (work / "results/report.html").read_text()
+    assert "system-message" not in html and "System Message" not in html
+    spec = importlib.util.spec_from_file_location("screenshot", ROOT / "tests/report/screenshot.py")
+    shot = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(shot)
+    if shot.chromium() is None:
+        pytest.skip("Chromium not installed (apt-get install chromium)")
+    caption = (ROOT / "workflow/report/overlay.rst").read_text().split()[:6]
+    dom = shot.render(work / "results/report.html", work / "results/report_corner_overlay.png",
+                      result="results/paper/figures/corner_overlay.png")
+    assert " ".join(caption) in " ".join(dom.split())
+    assert 'src="data:image/png;charset=utf8;filename=corner_overlay.png;base64,' in dom
 
 
 def _edited_config(work, edit, name="edited.yaml"):
