@@ -122,7 +122,9 @@ def test_residual():
 
 def _disk(level, n=19 / 5, k=-1 / 3, f=2.91):
     return {"truth_credible_level": level, "effective_sample_size": 5000.0, "n_model": n,
-            "measured_combination_exponent": k, "f_Edd_true": f}
+            "measured_combination_exponent": k, "f_Edd_true": f,
+            "sigma_exponents_M_alpha_f_r": "[0.2, -0.8, 0.6, -0.6]",
+            "H_exponents_M_alpha_f_r": "[0.9, -0.1, 0.2, 1.05]"}
 
 
 def test_disk_claims():
@@ -133,6 +135,8 @@ def test_disk_claims():
     assert verdict({"kind": "disk_bias", "case": "c"}, facts) == "disagree"
     assert verdict({"kind": "disk_slope", "case": "c", "paper": 4.4}, facts) == "disagree"
     assert verdict({"kind": "disk_slope", "case": "c", "paper": 3.8}, facts) == "agree"
+    reason = judge({"kind": "disk_slope", "case": "c", "paper": 4.4}, facts)[2]
+    assert "Sigma ~ r^-3/5, H ~ r^21/20): 19/5" in reason  # from the model's exponents
     claim = {"kind": "disk_combination", "case": "c", "model": "constant_opacity"}
     assert verdict(dict(claim, paper=-1 / 3), facts) == "agree"
     assert verdict(dict(claim, paper=-2 / 5), facts) == "disagree"

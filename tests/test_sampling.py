@@ -86,6 +86,16 @@ def test_correlated_gaussian_evidence_and_widths(tmp_path):
     assert np.all(np.abs(mean - mu) < 0.2 * truth_sd)
 
 
+def _cut_box():
+    """An isotropic Gaussian (sd 0.1) in a +-6 sigma box whose z3 lower bound is at -1 sigma."""
+    mu = np.full(12, 1.0)
+    cov = np.diag(np.full(12, 0.01))
+    box = _box(mu, cov, 6.0)
+    lower = box.lower.copy()
+    lower[3] = -1.0
+    return mu, Gaussian(mu, cov), replace(box, lower=lower)
+
+
 @pytest.mark.slow
 def test_gaussian_cut_by_its_box_is_widened_until_contained(tmp_path):
     """The box starts 1 sigma below the peak of one coordinate: the edge test fires on that
@@ -93,13 +103,7 @@ def test_gaussian_cut_by_its_box_is_widened_until_contained(tmp_path):
     coordinate's sd is then the Gaussian's (a test that never fires, or widens the wrong side,
     fails). A factor of 3 rather than 2: at -2 sigma the mass in the band (1.05%) sits on
     the 1% share, so whether a third round runs would be decided by sampling noise."""
-    mu = np.full(12, 1.0)
-    cov = np.diag(np.full(12, 0.01))
-    like = Gaussian(mu, cov)
-    box = _box(mu, cov, 6.0)
-    lower = box.lower.copy()
-    lower[3] = -1.0
-    box = replace(box, lower=lower)
+    mu, like, box = _cut_box()
     res, box, rounds = sample_with_edge_test(like, box, mu, SETTINGS, dict(EDGE, widen=3.0), {},
                                              tmp_path, {"test": "cut"}, seed=3)
     assert [t[:2] for t in rounds[0]["touched"]] == [("z3", "lower")]
@@ -116,13 +120,7 @@ def test_pilot_moves_the_cut_bound_before_the_first_round(tmp_path):
     the cut and moves only that bound out, so the first full round is contained (a pilot
     that moves the wrong bound, moves hard bounds, or whose box the first round ignores would
     need the edge test's extra rounds); the sd is the Gaussian's."""
-    mu = np.full(12, 1.0)
-    cov = np.diag(np.full(12, 0.01))
-    like = Gaussian(mu, cov)
-    box = _box(mu, cov, 6.0)
-    lower = box.lower.copy()
-    lower[3] = -1.0
-    box = replace(box, lower=lower)
+    mu, like, box = _cut_box()
     edge = dict(EDGE, pilot_nlive=60, pilot_widen=3.0)
     res, box, rounds = sample_with_edge_test(like, box, mu, SETTINGS, edge, {}, tmp_path,
                                              {"test": "pilot"}, seed=3)

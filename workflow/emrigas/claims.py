@@ -7,7 +7,9 @@ still touches its box is never used for a verdict) and the reason, computed from
 The criterion of each kind is stated once, in ``CRITERIA``.
 """
 
+import json
 from dataclasses import dataclass, field
+from fractions import Fraction
 
 CRITERIA = {
     "distance": "|D_L / D_L,paper - 1| <= tolerance",
@@ -224,14 +226,22 @@ def _disk_bias(c, facts, case):
     return f"truth at HPD level {lm:.3f} / {lk:.3f}", _v(ok), reason
 
 
+def _attr_list(value):
+    """A list attribute as read back from netCDF (a JSON string) or as built in memory."""
+    return json.loads(value) if isinstance(value, str) else list(value)
+
+
 def _disk_slope(c, facts, case):
     kappa = facts.disks.get((case, "constant_opacity"))
     if kappa is None:
         return "", "not run", "case not in disk.cases"
     n = kappa["n_model"]
+    sigma_r, h_r, n_frac = (Fraction(float(x)).limit_denominator(100) for x in (
+        _attr_list(kappa["sigma_exponents_M_alpha_f_r"])[-1],
+        _attr_list(kappa["H_exponents_M_alpha_f_r"])[-1], n))
     return (f"n = {n:.3f} (paper {c['paper']:.3f})", _v(abs(n - c["paper"]) < 1e-9),
             "n = 9/2 + dln Sigma/dln r - 2 (dln H/dln r - 1) with the model's profiles "
-            "(Sigma ~ r^-3/5, H ~ r^21/20): 19/5")
+            f"(Sigma ~ r^{sigma_r}, H ~ r^{h_r}): {n_frac}")
 
 
 def _disk_combination(c, facts, case):
