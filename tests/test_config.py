@@ -74,6 +74,7 @@ INVALID = [
     ("sampler.nlive", 10, ["sampler.nlive", ">= 25"]),
     ("sampler.edge.share", 1.5, ["sampler.edge.share", "< 1"]),
     ("sampler.edge.max_rounds", 0, ["sampler.edge.max_rounds", ">= 1"]),
+    ("sampler.edge.pilot_nlive", 5, ["sampler.edge.pilot_nlive", "twice the 12 dimensions"]),
     ("likelihood.seed", -1, ["likelihood.seed", ">= 0"]),
     ("flux.grid.n_spin", 16, ["flux.grid.n_spin", "odd"]),
     # cross-key checks

@@ -115,8 +115,12 @@ properties:
                   description: "a touched bound moves this many times further from the best fit"}
           max_rounds: {type: integer, minimum: 1, maximum: 10, default: 3,
                        description: "runs at most (a posterior still touching is flagged)"}
-          pilot_nlive: {type: integer, minimum: 0, maximum: 10000, default: 0,
-                        description: "live points of a pilot run that sets the first box (0: no pilot)"}
+          pilot_nlive:
+            description: "live points of a pilot run that sets the first box (0: no pilot; else, like nlive, more than twice the 12 dimensions)"
+            default: 0
+            oneOf:
+              - {type: integer, const: 0}
+              - {type: integer, minimum: 25, maximum: 10000}
           pilot_widen: {type: number, exclusiveMinimum: 1, maximum: 100, default: 3.0,
                         description: "the pilot's box: every soft bound this many times further out"}
       reference_prior:
