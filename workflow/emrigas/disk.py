@@ -183,13 +183,6 @@ def invert(model, m1_msun, amp_samples, n_samples, log_alpha_range, log_f_range,
     return la_g.ravel(), lf_g.ravel(), (w / total if total > 0 else w)
 
 
-def weighted_interval(x, w, q=(0.05, 0.95)):
-    """Weighted quantiles of x."""
-    order = np.argsort(x)
-    cdf = np.cumsum(w[order])
-    return np.interp(q, cdf / cdf[-1], x[order])
-
-
 def credible_level(weights, at):
     """Posterior mass of the cells denser than cell ``at``: the truth is outside the X%
     highest-density region when this exceeds X/100."""

@@ -427,18 +427,6 @@ def tolerances(traj_cfg):
     return {k: traj_cfg[k] for k in ("rtol", "atol_r", "atol_phi", "stop_offset") if k in traj_cfg}
 
 
-def case_inspiral(case, flux, torque, traj_cfg):
-    """A function t_out_s -> Inspiral over [0, T_obs] of the case (for waveforms and SNRs)."""
-    t_obs_s = case["T_obs"] * YRSID_SI
-    tol = tolerances(traj_cfg)
-
-    def inspiral(t_out_s):
-        return integrate_inspiral(case["M1"], case["q"], case["a"], case["r0"], case["Phi0"],
-                                  t_obs_s, flux, torque, t_out_s=t_out_s, **tol)
-
-    return inspiral
-
-
 @njit(cache=True)
 def _drdt_array(r, a, q, fk, ub, xb, pp, r_max, tk, tp, tb, tc):
     cx, pre = flux_at_spin(a, fk, ub, xb, pp, r_max)
