@@ -58,12 +58,14 @@ checks = []
 for case, seed in runs:
     for model in models:
         with xr.open_dataset(f"results/{case}/noise{seed}/likelihood_check_{model}.nc") as ds:
-            exact = ds["lnL_exact"].values
+            exact, diff = ds["lnL_exact"].values, ds["difference"].values
             checks.append({"case": case, "seed": seed, "model": model,
                            "n_points": int(ds.sizes["point"]),
                            "lnL_exact_min": f"{np.min(exact):.4f}",
                            "lnL_exact_max": f"{np.max(exact):.4f}",
                            "max_abs_difference": f"{ds.attrs['max_abs_difference']:.4g}",
+                           "mean_difference": f"{np.mean(diff):.4g}",
+                           "difference_range": f"{np.ptp(diff):.4g}",
                            "fast_ms_per_call": f"{1e3 * ds.attrs['fast_s_per_call']:.3f}"})
 with open(sm.output.checks, "w", newline="") as fh:
     writer = csv.DictWriter(fh, fieldnames=list(checks[0]) if checks else ["case"])
@@ -81,10 +83,14 @@ for r in rows:
     lines.append(f"| {r['case']} | {r['parameter']} | {r['expected']} | "
                  f"{r['noise_free_median']} | {r['bias']} | {r['spread_of_medians']} | "
                  f"{r['bias_over_spread']} | {r['realisations']} |")
-lines += ["", "Fast versus exact noisy ln L at the best fit and posterior samples "
-          "(results/noise/likelihood_accuracy.csv): max |difference| "
-          + ", ".join(f"{c['case']} seed {c['seed']}: {c['max_abs_difference']}" for c in checks),
-          ""]
+lines += ["", "Fast minus exact noisy ln L at the best fit and posterior samples "
+          "(results/noise/likelihood_accuracy.csv). A difference common to all points shifts "
+          "ln Z, not the posterior; its range over the points is what shapes the posterior.", "",
+          "| case | seed | max abs difference | mean difference | range over points |",
+          "|---|---|---|---|---|"]
+lines += [f"| {c['case']} | {c['seed']} | {c['max_abs_difference']} | {c['mean_difference']} "
+          f"| {c['difference_range']} |" for c in checks]
+lines.append("")
 with open(sm.output.markdown, "w") as fh:
     fh.write("\n".join(lines))
 log.info("noise study: %d rows, %d checks", len(rows), len(checks))
