@@ -159,3 +159,21 @@ def test_exact_likelihood_with_noise_model_choice(case2, teukolsky, paper_config
     other = ExactLikelihood(case2.case, case2.inspiral, teukolsky, paper_config["trajectory"],
                             case2.d_l_gpc, NoiseModel("scird_reddened"), 10.0, 1e-4)
     assert other(theta) != pytest.approx(case2.exact(theta), rel=1e-3)
+
+
+def test_time_to_x_inverts_the_panel_series_and_survives_a_zero_length_panel():
+    """t(x) = t_top + half int_x^1 p for a Legendre series p: the Newton inversion returns the
+    x of a chosen time (checked against the series' closed form), and a panel of zero
+    duration (half = 0, where a cut meets a panel edge) returns a point of [-1, 1] instead of
+    dividing by zero (which crashed coverage jobs in the compiled kernel)."""
+    from emrigas.likelihood import _time_to_x
+
+    a = np.array([2.0, 0.5, 0.0, 0.0])  # -dt/dr = 2 + 0.5 x on the panel
+    p = np.empty(a.size + 1)
+    half, t_top = 3.0, 10.0
+    # int_x^1 (2 + 0.5 y) dy = 2 (1 - x) + 0.25 (1 - x^2)
+    x_true = -0.3
+    tau = t_top + half * (2 * (1 - x_true) + 0.25 * (1 - x_true**2))
+    assert _time_to_x(a, half, t_top, tau, 0.9, p) == pytest.approx(x_true, abs=1e-11)
+    x0 = _time_to_x(a, 0.0, t_top, t_top, 0.5, p)
+    assert -1.0 <= x0 <= 1.0

@@ -76,6 +76,9 @@ def _time_to_x(a, half, t_top, tau, xx, p):
             lo = xx
         else:
             hi = xx
+        if half * slope == 0.0:  # a panel of zero duration, or a stationary point: bisect
+            xx = 0.5 * (lo + hi)
+            continue
         step = resid / (half * slope)
         if abs(step) < 1e-12:  # before the bracket test: a zero residual is no reason to bisect
             return xx + step
@@ -116,7 +119,8 @@ def _noise_points(ip, t_lo, t_hi, last, het, a1, a2, a3, half, t_top, phi_top, m
     while ip < t_pts.size and (t_pts[ip] < t_hi or (last and t_pts[ip] <= t_hi)):
         if t_pts[ip] >= t_lo:
             tau = t_pts[ip] / m1_s
-            xx = _time_to_x(a1, half, t_top, tau, 1.0 - 2.0 * (t_pts[ip] - t_lo) / (t_hi - t_lo), p)
+            guess = 1.0 - 2.0 * (t_pts[ip] - t_lo) / (t_hi - t_lo) if t_hi > t_lo else 0.0
+            xx = _time_to_x(a1, half, t_top, tau, guess, p)
             om, _ = _series(a3, xx, p)
             _, tail = _series(a2, xx, p)
             e1, e2, doppler, f = envelope_node(t_pts[ip], om, m1_s, m2_over_d, sky)
