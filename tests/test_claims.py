@@ -137,6 +137,12 @@ def test_disk_claims():
     assert verdict({"kind": "disk_slope", "case": "c", "paper": 3.8}, facts) == "agree"
     reason = judge({"kind": "disk_slope", "case": "c", "paper": 4.4}, facts)[2]
     assert "Sigma ~ r^-3/5, H ~ r^21/20): 19/5" in reason  # from the model's exponents
+    # other exponents give another reason: a reason written as a fixed string fails here
+    facts.disks[("c", "constant_opacity")].update(
+        {"n_model": 4.0, "sigma_exponents_M_alpha_f_r": "[0.2, -0.8, 0.6, -0.5]",
+         "H_exponents_M_alpha_f_r": "[0.9, -0.1, 0.2, 1.0]"})
+    reason = judge({"kind": "disk_slope", "case": "c", "paper": 4.4}, facts)[2]
+    assert "Sigma ~ r^-1/2, H ~ r^1): 4" in reason
     claim = {"kind": "disk_combination", "case": "c", "model": "constant_opacity"}
     assert verdict(dict(claim, paper=-1 / 3), facts) == "agree"
     assert verdict(dict(claim, paper=-2 / 5), facts) == "disagree"

@@ -83,3 +83,18 @@ def test_inversion_round_trip(model):
         assert (level < 0.68) if inside else (level > 0.95), level
         assert 1.0 / np.sum(w**2) > 500
     assert w.sum() == pytest.approx(1.0)
+
+
+def test_inversion_refuses_a_collapsed_posterior():
+    """An unconverged posterior whose equal-weight samples repeat a handful of points (what a
+    run stopped by sampler.maxcall leaves) is refused with a message naming the cause, not
+    handed to the KDE (which raised an opaque LinAlgError, or with 3 points would return a
+    spuriously sharp grid posterior)."""
+    m = MODELS["constant_mach"]
+    _, _, amp, n = m.forward(2.2e6, 0.03, 0.5)
+    rng = np.random.default_rng(1)
+    pick = rng.integers(0, 5, 4000)  # 4000 samples of 5 distinct points
+    amp_s = amp * (1 + 0.05 * rng.standard_normal(5))[pick]
+    n_s = (n + 0.1 * rng.standard_normal(5))[pick]
+    with pytest.raises(ValueError, match="distinct posterior samples.*maxcall"):
+        invert(m, 2.2e6, amp_s, n_s, (-3, 0), (-3, 3), n_grid=50)

@@ -13,7 +13,8 @@ window. For data d = s + n, with s the injection and n the noise,
 where ln L_s is the noise-free ln L that ``likelihood._fast_terms`` computes by envelope
 integration. The constants <n|s> and <n|n> are exact FFT products, computed once. The noise
 term is a sum over every sample of the whitened noise, so it is evaluated by heterodyning
-(relative binning) about the reference signal G_ref = the injection. Per channel, with the
+(relative binning) about a reference signal G_ref: the model's noise-free best fit in the
+workflow, the injection itself in the coverage test (``noise_dataset``). Per channel, with the
 Tukey window w and u = the whitened noise (n~ / (dt sqrt(S)), back to time: irfft),
 
     <n|h> = 2 dt sum_j u_j w_j Re[G(t_j)],   G = H e^{i Psi} / sqrt(S(f_gw)),

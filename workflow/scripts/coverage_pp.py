@@ -14,7 +14,7 @@ from emrigas.plotting import pp_figure, save_figure
 sm = snakemake  # noqa: F821
 log = rule_logging(sm)
 
-quantiles, truths, snr, calls, contained = [], [], [], [], []
+quantiles, truths, snr, calls = [], [], [], []
 for path in sm.input.injections:
     with xr.open_dataset(path) as ds:
         names = list(ds["parameter"].values)
