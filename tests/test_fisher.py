@@ -8,7 +8,7 @@ import numpy as np
 import pytest
 
 from emrigas.constants import YRSID_SI
-from emrigas.fisher import best_fit, fisher_matrix, fit_model
+from emrigas.fisher import CONTINUATION_LNL, best_fit, fisher_matrix, fit_model, phase_alignment
 from emrigas.likelihood import case_likelihood
 from emrigas.parameters import INDEX, physical_limits
 from emrigas.torques import TorqueModel
@@ -86,6 +86,28 @@ def test_best_fit_recovers_the_injection_from_far_off(case2):
     assert fit.lnl > -0.05
     assert abs(fit.theta[INDEX["lnM1"]] - case2.theta_injection[INDEX["lnM1"]]) < 3 * np.sqrt(
         fisher.covariance[0, 0])
+
+
+def test_phase_alignment_skips_continuation_only_near_the_noise_free_bound(case2):
+    """From a start 0.5 rad off in Phi0 the whole-signal solution has ln L >= -1: with
+    noise-free data (ln L <= 0) the windows are skipped; with noisy data, where 0 bounds
+    nothing, they still run. Fails if the comparison is reversed (windows run near the
+    maximum) or if noisy data also skip."""
+    import copy
+
+    free = list(range(12))
+    limits = physical_limits(case2.flux.spin_range)
+    fisher = fisher_matrix(case2, case2.theta_injection, free, limits)
+    start = case2.theta_injection.copy()
+    start[INDEX["Phi0"]] += 0.5
+    assert case2.fast(start) < -1000
+    for noisy, windows in ((None, False), ({"noise_seed": 1}, True)):
+        like = copy.copy(case2)
+        like.noisy = noisy
+        lines = []
+        theta = phase_alignment(like, start, free, fisher, limits, log=lines.append)
+        assert case2.fast(theta) >= CONTINUATION_LNL, lines
+        assert any("over 10%" in line for line in lines) == windows, lines
 
 
 def test_vacuum_fit_of_torqued_data_leaves_less_than_the_signal(case2):

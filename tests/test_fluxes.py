@@ -96,14 +96,17 @@ def test_flux_continuous_and_monotone_across_table_edge(teukolsky):
 
 
 # Off-grid points: midway between table nodes in a, and radii including three within 0.01 M1
-# of the ISCO. Each is computed directly with pybhpt (slow: ~4 min on two cores in all). The
+# of the ISCO. Each is computed directly with pybhpt (slow: ~2-3 min on two cores in all). The
 # point (0.93, 2.6) of earlier versions (~4 min alone: l up to ~60 at a high spin near the
 # ISCO) is left out: at a > 0.9 the Chebyshev-Lobatto spin nodes are densest (0.914, 0.941,
 # 0.95), so interpolation errors are smallest there, and (0.9, ISCO + 0.007), the cases' spin
 # where their inspirals end, still probes the fastest-varying corner of the table.
+# Listed slowest first (l_max 31 takes ~2.5 min at rel_tol 1e-8), so that the other nine
+# share the second worker meanwhile instead of leaving it idle at the end. The mode sums stop
+# at a tail of 1e-7: ten times below the 1e-6 asserted, and ~25% cheaper than 1e-8.
 OFFGRID = [
-    (0.05, 6.5), (0.2, 30.0), (0.33, 4.9), (0.52, 11.0), (0.70, 60.0),
-    (0.83, 8.0), (0.61, 4.1), (0.25, None), (0.62, None), (0.9, None),
+    (0.9, None), (0.62, None), (0.61, 4.1), (0.33, 4.9), (0.25, None),
+    (0.05, 6.5), (0.83, 8.0), (0.52, 11.0), (0.2, 30.0), (0.70, 60.0),
 ]
 
 
@@ -113,7 +116,7 @@ def test_table_against_direct_pybhpt(teukolsky, tmp_path):
     from emrigas.teukolsky import compute_points, point_key
 
     pts = [(a, r if r is not None else r_isco(a) + 0.007) for a, r in OFFGRID]
-    recs = compute_points(pts, tmp_path / "direct.jsonl", rel_tol=1e-8, workers=2)
+    recs = compute_points(pts, tmp_path / "direct.jsonl", rel_tol=1e-7, workers=2)
     errs = []
     for a, r in pts:
         rec = recs[point_key(a, r)]

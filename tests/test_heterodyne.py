@@ -79,8 +79,8 @@ def test_noise_summary_records_its_statistics(noisy_case2):
 def test_heterodyned_noise_term_matches_the_fft(case2, noisy_case2):  # noqa: F811
     """At the injection and 8 points of its 3-sigma likelihood region (``contour_points``),
     the heterodyned <n|h> (32 bins) equals the exact FFT <n|h> within 0.02 (measured 0.005 to
-    0.014 over seeds) and the whole noisy fast ln L the exact noisy ln L within 0.1 (the
-    issue's tolerance). <n|h> varies by 0.5 or more over these points (a noise term frozen at
+    0.014 over seeds), within 0.0015 after the reference's constant correction, and the
+    whole noisy fast ln L the exact noisy ln L within 0.1 (the issue's tolerance). <n|h> varies by 0.5 or more over these points (a noise term frozen at
     the reference fails), and a conjugated or mis-signed phase, a missing window-ramp term
     (0.3 with these 5-min ramps), bins uniform in time only (0.4) or a misplaced
     interpolation point fails."""
@@ -101,5 +101,10 @@ def test_heterodyned_noise_term_matches_the_fft(case2, noisy_case2):  # noqa: F8
         nh_fast = like.fast.terms(theta)[3]
         assert nh_fast == pytest.approx(nh_exact, abs=0.02)
         assert like.fast(theta) == pytest.approx(exact(theta), abs=0.1)
-        terms.append(nh_exact)
-    assert np.ptp(terms) > 0.5
+        terms.append((nh_exact, nh_fast))
+    terms = np.array(terms)
+    assert np.ptp(terms[:, 0]) > 0.5
+    # the constant c calibrated at the reference takes the common whitening error out:
+    # 0.003-0.004 before, within 0.0006 after (a mis-signed c doubles it to 0.007)
+    residual = terms[:, 0] - terms[:, 1] - ds.attrs["nh_correction"]
+    assert np.max(np.abs(residual)) < 0.0015, residual

@@ -309,13 +309,18 @@ def _within(theta, limits):
                for name, (lo, hi) in (limits or {}).items() if name not in PERIODIC)
 
 
+CONTINUATION_LNL = -1.0  # noise-free ln L above which phase alignment skips continuation
+
+
 def phase_alignment(case_like, theta_start, free, fisher, limits, n_nodes=4096, log=None):
     """Stage 1 of ``best_fit``: theta whose GW phase 2 Phi_phi(t) matches the data's in the
     SNR-weighted least-squares sense, varying the intrinsic parameters among ``free``, over
     growing windows of the signal (continuation in time). Of the start and each window's
     solution, the one with the highest ln L inside ``limits`` is returned: a template family
     that cannot follow the whole signal (a power law against a stochastic torque) may be
-    pulled out of its regime by the last window."""
+    pulled out of its regime by the last window. For noise-free data whose whole-signal
+    solution already has ln L >= ``CONTINUATION_LNL`` the windows are skipped (in the
+    workflow's fits they never did better)."""
     from scipy.optimize import least_squares
 
     from .orbits import omega_phi
@@ -374,6 +379,12 @@ def phase_alignment(case_like, theta_start, free, fisher, limits, n_nodes=4096, 
     best = (float(case_like.fast(theta_start)), theta_start)
     _, lnl, theta = solve(np.zeros(len(intr)), 1.0)
     best = max(best, (lnl, theta), key=lambda c: c[0])
+    if case_like.noisy is None and best[0] >= CONTINUATION_LNL:
+        # noise-free ln L <= 0: the whole-signal solution is within one unit of the maximum,
+        # in its basin (a cycle skip costs ~ SNR^2), and Gauss-Newton finishes from there
+        if log:
+            log(f"ln L {best[0]:.6g} >= {CONTINUATION_LNL} of noise-free data: no continuation")
+        return best[1]
     z = np.zeros(len(intr))
     for fraction in (0.1, 0.25, 0.5, 1.0):
         z, lnl, theta = solve(z, fraction)

@@ -26,7 +26,11 @@ reference: it is interpolated quadratically on fixed time bins, so that
     <n|h> ~ Re sum_p C_p G(T_p),   C_p = [2 dt sum_j u_j w_j G_ref(t_j) L_p(t_j)] / G_ref(T_p),
 
 with L_p the quadratic Lagrange basis of point T_p (the ends and middle of each bin). The
-fast likelihood evaluates the template's G at the few hundred T_p only.
+fast likelihood evaluates the template's G at the few hundred T_p only. For h = h_ref the
+interpolation is exact and only the local whitening errs (up to ~0.8 in ln L at SNR 200,
+nearly the same for all templates near the reference): one exact FFT <n|h_ref> per
+realisation gives the constant c = <n|h_ref>_exact - <n|h_ref>_heterodyne that the fast
+likelihood adds.
 """
 
 import math
@@ -36,6 +40,7 @@ from numba import njit
 
 from .injection import data_node
 from .inner_products import channel_spectra, spectral_product, tukey
+from .likelihood import FastLikelihood
 from .noise import noise_spectrum, psd_value
 from .waveform import observed_frequency, sky_frame
 
@@ -161,10 +166,13 @@ class NoiseRealisation:
 
     def constants(self, spec, signal):
         """(<n|n>, <n|s>, n_dof = E<n|n> = 2 per bin and channel) by the exact product."""
+        psd = self.noise.psd(self.f)
+        return spectral_product(self.f, spec, spec, psd), self.product(spec, signal), 4 * self.f.size
+
+    def product(self, spec, signal):
+        """<n|s> by the exact FFT product, for a signal s = (s_I, s_II) at the waveform's cadence."""
         f, ss = channel_spectra(signal, self.dt_s, self.taper, self.f_min)
-        psd = self.noise.psd(f)
-        return (spectral_product(f, spec, spec, psd), spectral_product(f, spec, ss, psd),
-                4 * f.size)
+        return spectral_product(f, spec, ss, self.noise.psd(f))
 
     def summary(self, spec, data, n_bins, refine_to_s):
         u = [whitened_series(self.f, c, self.dt_s, self.n_fft, self.noise)[:self.n_samples]
@@ -202,11 +210,21 @@ def noise_dataset(case_like, seed, n_bins, refine_to_s, attrs, reference_theta=N
     real = NoiseRealisation(seed, noise, dt_s, taper, s1.size)
     spec = real.spectra()
     nn, ns, n_dof = real.constants(spec, (s1, s2))
-    ref = (case_like.fast.data if reference_theta is None
-           else case_like.reference(np.asarray(reference_theta, float)).data)
+    if reference_theta is None:
+        theta_ref, ref, nh_exact = case_like.theta_injection, case_like.fast.data, ns
+    else:
+        theta_ref = np.asarray(reference_theta, float)
+        ref_case, ref_inspiral = case_like.reference_signal(theta_ref)
+        ref = case_like.reference(theta_ref).data
+        nh_exact = real.product(spec, channels(ref_case, ref_inspiral, theta_ref[5], dt_s)[1:])
     t_p, coef = real.summary(spec, ref, n_bins, refine_to_s)
+    # The heterodyne is exact for the reference up to the local whitening (a slowly chirping
+    # template over sqrt(S) at its own frequency); that error is nearly the same for every
+    # template of the posterior, so the exact <n|h_ref> calibrates it once (a control variate).
+    nh_het = FastLikelihood(case_like.fast.data, case_like.flux, case_like.stop_offset,
+                            noise_terms=(t_p, coef, 0.0, 0.0, 0.0)).terms(theta_ref)[3]
     edges, ratio, counts = periodogram_ratio(real.f, spec, real.n_fft * dt_s, noise)
-    if not (np.all(np.isfinite(coef)) and math.isfinite(nn) and math.isfinite(ns)):
+    if not (np.all(np.isfinite(coef)) and all(map(math.isfinite, (nn, ns, nh_exact, nh_het)))):
         raise RuntimeError(f"case {case.get('name', '')}: non-finite noise summary")
     one = {"units": "1"}
     ds = xr.Dataset(
@@ -227,7 +245,10 @@ def noise_dataset(case_like, seed, n_bins, refine_to_s, attrs, reference_theta=N
                      "nn_over_n_dof_sigma": math.sqrt(2.0 / n_dof),
                      "reference": ("the injection" if reference_theta is None else
                                    "the power-law template at reference_theta"),
-                     "n_bins": int(n_bins), "refine_to_s": float(refine_to_s)})
+                     "n_bins": int(n_bins), "refine_to_s": float(refine_to_s),
+                     "nh_reference_exact": float(nh_exact),
+                     "nh_reference_heterodyne": float(nh_het),
+                     "nh_correction": float(nh_exact - nh_het)})
     if reference_theta is not None:
         ds.attrs["reference_theta"] = np.asarray(reference_theta, float)
     return ds
@@ -237,7 +258,8 @@ def noise_terms(ds):
     """The noise summary of a ``noise_dataset`` as ``CaseLikelihood`` takes it."""
     return {"noise_seed": int(ds.attrs["noise_seed"]), "t_points": ds["t_point"].values,
             "coefficients": ds["coefficient_real"].values + 1j * ds["coefficient_imag"].values,
-            "nn": float(ds.attrs["nn"]), "ns": float(ds.attrs["ns"])}
+            "nn": float(ds.attrs["nn"]), "ns": float(ds.attrs["ns"]),
+            "nh_correction": float(ds.attrs["nh_correction"])}
 
 
 def read_noise(path):

@@ -239,7 +239,8 @@ NO_NOISE = (np.zeros(0), np.zeros((2, 0), np.complex128))
 class FastLikelihood:
     """ln L(theta) = -<d - h|d - h> / 2 over ``PARAMETERS`` for data d = s + n: s an
     ``InjectionData`` (``_fast_terms``), n absent or a noise realisation given by its
-    heterodyne summary ``noise_terms`` = (T_p, C_p, <n|n>, <n|s>) (``heterodyne``), in one
+    heterodyne summary ``noise_terms`` = (T_p, C_p, <n|n>, <n|s>, c), c the exact minus the
+    heterodyned <n|h_ref> at the summary's reference (``heterodyne``), in one
     compiled call; -inf outside the domain, where the torque leaves the template's regime, or
     if the quadrature fails (|s - h|^2 < 0; counted in ``n_failed``)."""
 
@@ -249,9 +250,9 @@ class FastLikelihood:
         if noise_terms is None:
             het, offset = NO_NOISE, 0.0
         else:
-            t_p, c_p, nn, ns = noise_terms
+            t_p, c_p, nn, ns, correction = noise_terms
             het = (np.ascontiguousarray(t_p, float), np.ascontiguousarray(c_p, np.complex128))
-            offset = -float(ns) - 0.5 * float(nn)
+            offset = -float(ns) - 0.5 * float(nn) + float(correction)
         self.args = ((float(flux.spin_range[0]), float(flux.spin_range[1]), self.stop_offset),
                      float(data.dd), (data.cuts, float(data.t_w), float(data.taper), data.bounds),
                      flux.args, self.quad, data.noise.kernel_args, data.kernel_args, het, offset)
@@ -339,7 +340,8 @@ class CaseLikelihood:
     fast ln L for data = the power-law template at theta (maximum 0 there: the Fisher matrix
     is its Hessian). ``exact`` is built on first use (it costs a full-rate waveform).
     ``noisy``: None (noise-free data) or the noise realisation's summary (``noise_seed``,
-    ``t_points``, ``coefficients``, ``nn``, ``ns``: ``heterodyne.noise_dataset``).
+    ``t_points``, ``coefficients``, ``nn``, ``ns``, ``nh_correction``:
+    ``heterodyne.noise_dataset``).
     """
 
     def __init__(self, case, inspiral, d_l_gpc, flux, traj_cfg, wf_cfg, expected, noisy=None):
@@ -351,7 +353,7 @@ class CaseLikelihood:
         self.theta_injection = case_parameters(case, d_l_gpc, *expected)
         self.noisy = noisy
         terms = None if noisy is None else (noisy["t_points"], noisy["coefficients"],
-                                            noisy["nn"], noisy["ns"])
+                                            noisy["nn"], noisy["ns"], noisy["nh_correction"])
         self.fast = FastLikelihood(self._data(inspiral, case, d_l_gpc), flux, self.stop_offset,
                                    noise_terms=terms)
         self._exact = None
@@ -376,13 +378,16 @@ class CaseLikelihood:
                                   self.flux, TorqueModel.power_law(amp, n),
                                   **tolerances(self.traj_cfg)).dense
 
-    def reference(self, theta):
-        """FastLikelihood whose data are the power-law template at theta."""
+    def reference_signal(self, theta):
+        """(case entry, inspiral) of the power-law template at theta."""
         from .parameters import case_at
 
-        case = case_at(self.case, theta)
-        return FastLikelihood(self._data(self.template_inspiral(theta), case, theta[5]),
-                              self.flux, self.stop_offset)
+        return case_at(self.case, theta), self.template_inspiral(theta)
+
+    def reference(self, theta):
+        """FastLikelihood whose data are the power-law template at theta."""
+        case, inspiral = self.reference_signal(theta)
+        return FastLikelihood(self._data(inspiral, case, theta[5]), self.flux, self.stop_offset)
 
 
 def case_likelihood(case, inspiral, d_l_gpc, flux, traj_cfg, wf_cfg, expected=(0.0, 0.0),
