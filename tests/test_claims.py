@@ -131,6 +131,14 @@ def test_disk_claims():
     mach, kappa = _disk(0.97, 4.0, -2 / 7), _disk(0.999)
     facts = Facts(disks={("c", "constant_mach"): mach, ("c", "constant_opacity"): kappa})
     assert verdict({"kind": "disk_bias", "case": "c"}, facts) == "agree"
+    facts.disks[("c", "constant_opacity")] = _disk(0.96)  # less biased than constant Mach
+    assert verdict({"kind": "disk_bias", "case": "c"}, facts) == "disagree"
+    # both outside all the mass: levels 1 - 1e-16 and 1 - 2e-16 are a tie, not a disagreement
+    facts.disks[("c", "constant_mach")] = _disk(1 - 1.1e-16, 4.0, -2 / 7)
+    facts.disks[("c", "constant_opacity")] = _disk(1 - 2.2e-16)
+    _, v, reason = judge({"kind": "disk_bias", "case": "c"}, facts)
+    assert v == "agree" and "tie" in reason
+    facts.disks[("c", "constant_opacity")] = kappa
     facts.disks[("c", "constant_mach")] = _disk(0.5, 4.0, -2 / 7)
     assert verdict({"kind": "disk_bias", "case": "c"}, facts) == "disagree"
     assert verdict({"kind": "disk_slope", "case": "c", "paper": 4.4}, facts) == "disagree"

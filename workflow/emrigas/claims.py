@@ -213,16 +213,23 @@ def _residual(c, facts, case):
             (f"; the vacuum model's: {vac:.2f}" if vac is not None else ""))
 
 
+LEVEL_RESOLUTION = 1e-6  # credible levels closer to 1 than this are "outside all the mass"
+
+
 def _disk_bias(c, facts, case):
     mach = facts.disks.get((case, "constant_mach"))
     kappa = facts.disks.get((case, "constant_opacity"))
     if mach is None or kappa is None:
         return "", "not run", "case not in disk.cases"
     lm, lk = mach["truth_credible_level"], kappa["truth_credible_level"]
-    ok = lm > 0.95 and lk >= lm
+    # levels within round-off of 1 (the truth outside all posterior mass) cannot be ranked
+    tie = min(lm, lk) > 1.0 - LEVEL_RESOLUTION
+    ok = lm > 0.95 and (lk >= lm or tie)
     reason = (f"the truth lies on the {lm:.3f} (constant Mach) and {lk:.3f} (constant opacity) "
               f"highest-density contour; effective sample sizes {mach['effective_sample_size']:.0f}"
-              f" and {kappa['effective_sample_size']:.0f}")
+              f" and {kappa['effective_sample_size']:.0f}"
+              + ("; both outside all posterior mass, so the amplification is a tie, not resolved"
+                 if tie else ""))
     return f"truth at HPD level {lm:.3f} / {lk:.3f}", _v(ok), reason
 
 
