@@ -103,7 +103,8 @@ def test_flux_continuous_and_monotone_across_table_edge(teukolsky):
 # where their inspirals end, still probes the fastest-varying corner of the table.
 # Listed slowest first (l_max 31 takes ~2.5 min at rel_tol 1e-8), so that the other nine
 # share the second worker meanwhile instead of leaving it idle at the end. The mode sums stop
-# at a tail of 1e-7: ten times below the 1e-6 asserted, and ~25% cheaper than 1e-8.
+# at a tail of 1e-7: ten times below the 1e-6 asserted; l_max 27 instead of 31 there, and
+# 25-40% less time than 1e-8.
 OFFGRID = [
     (0.9, None), (0.62, None), (0.61, 4.1), (0.33, 4.9), (0.25, None),
     (0.05, 6.5), (0.83, 8.0), (0.52, 11.0), (0.2, 30.0), (0.70, 60.0),

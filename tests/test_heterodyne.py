@@ -80,10 +80,11 @@ def test_heterodyned_noise_term_matches_the_fft(case2, noisy_case2):  # noqa: F8
     """At the injection and 8 points of its 3-sigma likelihood region (``contour_points``),
     the heterodyned <n|h> (32 bins) equals the exact FFT <n|h> within 0.02 (measured 0.005 to
     0.014 over seeds), within 0.0015 after the reference's constant correction, and the
-    whole noisy fast ln L the exact noisy ln L within 0.1 (the issue's tolerance). <n|h> varies by 0.5 or more over these points (a noise term frozen at
-    the reference fails), and a conjugated or mis-signed phase, a missing window-ramp term
-    (0.3 with these 5-min ramps), bins uniform in time only (0.4) or a misplaced
-    interpolation point fails."""
+    whole noisy fast ln L the exact noisy ln L within 0.1 (the issue's tolerance). <n|h>
+    varies by 0.5 or more over these points (a noise term frozen at the reference fails);
+    a missing or mis-signed correction fails, and so do a conjugated or mis-signed phase, a
+    missing window-ramp term (0.3 with these 5-min ramps), bins uniform in time only (0.4) or
+    a misplaced interpolation point."""
     from emrigas.fisher import contour_points, fisher_matrix
     from emrigas.parameters import physical_limits
 

@@ -27,8 +27,8 @@ reference: it is interpolated quadratically on fixed time bins, so that
 
 with L_p the quadratic Lagrange basis of point T_p (the ends and middle of each bin). The
 fast likelihood evaluates the template's G at the few hundred T_p only. For h = h_ref the
-interpolation is exact and only the local whitening errs (up to ~0.8 in ln L at SNR 200,
-nearly the same for all templates near the reference): one exact FFT <n|h_ref> per
+interpolation is exact and only the local whitening errs (by up to 0.86 in ln L in the noise
+study, nearly the same for all templates near the reference): one exact FFT <n|h_ref> per
 realisation gives the constant c = <n|h_ref>_exact - <n|h_ref>_heterodyne that the fast
 likelihood adds.
 """
@@ -167,7 +167,8 @@ class NoiseRealisation:
     def constants(self, spec, signal):
         """(<n|n>, <n|s>, n_dof = E<n|n> = 2 per bin and channel) by the exact product."""
         psd = self.noise.psd(self.f)
-        return spectral_product(self.f, spec, spec, psd), self.product(spec, signal), 4 * self.f.size
+        return (spectral_product(self.f, spec, spec, psd), self.product(spec, signal),
+                4 * self.f.size)
 
     def product(self, spec, signal):
         """<n|s> by the exact FFT product, for a signal s = (s_I, s_II) at the waveform's cadence."""
@@ -214,9 +215,9 @@ def noise_dataset(case_like, seed, n_bins, refine_to_s, attrs, reference_theta=N
         theta_ref, ref, nh_exact = case_like.theta_injection, case_like.fast.data, ns
     else:
         theta_ref = np.asarray(reference_theta, float)
-        ref_case, ref_inspiral = case_like.reference_signal(theta_ref)
-        ref = case_like.reference(theta_ref).data
-        nh_exact = real.product(spec, channels(ref_case, ref_inspiral, theta_ref[5], dt_s)[1:])
+        signal = case_like.reference_signal(theta_ref)
+        ref = case_like.reference(theta_ref, signal).data
+        nh_exact = real.product(spec, channels(*signal, theta_ref[5], dt_s)[1:])
     t_p, coef = real.summary(spec, ref, n_bins, refine_to_s)
     # The heterodyne is exact for the reference up to the local whitening (a slowly chirping
     # template over sqrt(S) at its own frequency); that error is nearly the same for every

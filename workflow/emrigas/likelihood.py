@@ -384,9 +384,10 @@ class CaseLikelihood:
 
         return case_at(self.case, theta), self.template_inspiral(theta)
 
-    def reference(self, theta):
-        """FastLikelihood whose data are the power-law template at theta."""
-        case, inspiral = self.reference_signal(theta)
+    def reference(self, theta, signal=None):
+        """FastLikelihood whose data are the power-law template at theta (its
+        ``reference_signal``, computed here unless given)."""
+        case, inspiral = self.reference_signal(theta) if signal is None else signal
         return FastLikelihood(self._data(inspiral, case, theta[5]), self.flux, self.stop_offset)
 
 
