@@ -102,6 +102,9 @@ def test_heterodyned_noise_term_matches_the_fft(case2, noisy_case2):  # noqa: F8
         nh_fast = like.fast.terms(theta)[3]
         assert nh_fast == pytest.approx(nh_exact, abs=0.02)
         assert like.fast(theta) == pytest.approx(exact(theta), abs=0.1)
+        # the corrected whole ln L: within 4e-4 measured; the correction left out of the fast
+        # ln L's constant (0.0036 here) or added with the wrong sign (0.0072) fails
+        assert like.fast(theta) == pytest.approx(exact(theta), abs=0.0015)
         terms.append((nh_exact, nh_fast))
     terms = np.array(terms)
     assert np.ptp(terms[:, 0]) > 0.5

@@ -268,4 +268,7 @@ def read_noise(path):
     import xarray as xr
 
     with xr.open_dataset(path) as ds:
+        if "nh_correction" not in ds.attrs:
+            raise ValueError(f"{path}: no nh_correction attribute (written before the noise term "
+                             "was calibrated); rerun the rule that writes it")
         return noise_terms(ds)

@@ -24,6 +24,9 @@ log.info("%s seed %d: <n|n>/n_dof = %.5f +- %.5f (n_dof %.0f), <n|s> = %.4f; %d 
          "points; periodogram / PSD per band: %s", sm.wildcards.case, seed,
          ds.attrs["nn_over_n_dof"], ds.attrs["nn_over_n_dof_sigma"], ds.attrs["n_dof"],
          ds.attrs["ns"], ds.sizes["point"], ds["periodogram_ratio"].values.round(3).tolist())
+log.info("<n|h_ref>: exact %.4f, heterodyned %.4f; the fast ln L adds the difference %.4f",
+         ds.attrs["nh_reference_exact"], ds.attrs["nh_reference_heterodyne"],
+         ds.attrs["nh_correction"])
 write_netcdf(ds, sm.output.noise, config={"case": case, "waveform": sm.params.waveform,
                                           "heterodyne": het, "seed": seed},
              inputs={"trajectory": sm.input.trajectory, "distance": sm.input.distance,
