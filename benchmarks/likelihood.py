@@ -1,7 +1,9 @@
 """Benchmark: the fast ln L of case 1 (4 yr) on one core, this checkout against a baseline
 revision measured side by side in one run, plus the exact FFT ln L for scale and this
-checkout's fast ln L on noisy data (the heterodyned noise term, `noise.n_bins` of the config)
-against its noise-free one.
+checkout's fast ln L on noisy data against its noise-free one: with the points of the
+workflow's case-1 noise summary (`results/case1/noise1/noise_torque.nc`, bins refined for its
+posterior) if `results/` holds it (timing only: its ln L value is not meaningful on this
+benchmark's data), else with the config's starting bins about this injection.
 
 Run: `python benchmarks/likelihood.py [--baseline 74ad8c9] [--repeat 3000]`. The baseline's
 package is extracted with `git archive` into a temporary directory and timed in a subprocess
@@ -70,11 +72,14 @@ if {exact}:
     out["lnL_exact"] = float(like.exact(theta))
     out["exact_s"] = time.perf_counter() - t0
 if {noisy}:
-    from emrigas.heterodyne import noise_dataset, noise_terms
-    ds = noise_dataset(like, 1, cfg["noise"]["n_bins"], cfg["noise"]["refine_to_s"], {{}},
-                       reference_theta=like.theta_injection)
+    from emrigas.heterodyne import noise_dataset, noise_terms, read_noise
+    if {noise_file!r}:  # the workflow's own case-1 summary: the points its sampler pays for
+        terms = read_noise({noise_file!r})
+    else:  # no results/: the starting bins about this injection
+        terms = noise_terms(noise_dataset(like, 1, cfg["noise"], {{}},
+                                          reference_theta=like.theta_injection))
     noisy = case_likelihood(case, inspiral, 2.286, flux, cfg["trajectory"], cfg["waveform"],
-                            (amp, n), noisy=noise_terms(ds))
+                            (amp, n), noisy=terms)
     noisy.fast(theta)
     times = []
     for _ in range({repeat}):
@@ -82,17 +87,18 @@ if {noisy}:
         noisy.fast(theta)
         times.append(time.perf_counter() - t0)
     out["noisy_median_us"] = 1e6 * statistics.median(times)
-    out["noisy_points"] = int(ds.sizes["point"])
+    out["noisy_points"] = int(terms["t_points"].size)
+    out["noisy_summary"] = {noise_file!r} or "starting bins"
     out["noisy_over_noise_free"] = out["noisy_median_us"] / out["median_us"]
 print(json.dumps(out))
 """
 
 
-def measure(package_parent, version, repeat):
+def measure(package_parent, version, repeat, noise_file=""):
     """Time ``version``'s fast ln L; for the current checkout also the exact and noisy ones."""
     extra = version == "current"
     code = DRIVER.format(root=str(ROOT), build=BUILD[version], repeat=repeat, exact=extra,
-                         noisy=extra)
+                         noisy=extra, noise_file=noise_file)
     env = dict(os.environ, PYTHONPATH=str(package_parent), NUMBA_NUM_THREADS="1")
     res = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, env=env,
                          check=True, timeout=1800)
@@ -103,7 +109,12 @@ def main():
     parser = argparse.ArgumentParser(description=__doc__.split("\n")[0])
     parser.add_argument("--baseline", default="74ad8c9", help="git revision to compare with")
     parser.add_argument("--repeat", type=int, default=3000)
+    parser.add_argument("--noise-file",
+                        default=str(ROOT / "results/case1/noise1/noise_torque.nc"),
+                        help="a workflow noise summary whose points the noisy ln L is timed "
+                             "with (absent: the starting bins about this injection)")
     args = parser.parse_args()
+    noise_file = args.noise_file if Path(args.noise_file).exists() else ""
     with tempfile.TemporaryDirectory() as tmp:
         archive = Path(tmp) / "baseline.tar"
         subprocess.run(["git", "archive", "-o", str(archive), args.baseline, "workflow/emrigas"],
@@ -111,7 +122,7 @@ def main():
         with tarfile.open(archive) as tar:
             tar.extractall(tmp, filter="data")
         baseline = measure(Path(tmp) / "workflow", "baseline", args.repeat)
-    current = measure(ROOT / "workflow", "current", args.repeat)
+    current = measure(ROOT / "workflow", "current", args.repeat, noise_file)
     print(json.dumps({"case": "case1", "baseline_revision": args.baseline, "baseline": baseline,
                       "current": current,
                       "speedup_median": baseline["median_us"] / current["median_us"],

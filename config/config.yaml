@@ -70,15 +70,28 @@ likelihood:
   seed: 1
 
 # Noisy data (docs/physics.md section 11; opt-in). The noise term <n|h> is heterodyned about
-# the model's noise-free best fit on n_bins bins (3 points each), half equal in time, half
-# equal in the reference's f_gw; a plunging reference's bins halve towards its end down to
-# refine_to_s. On case 2 at 3-sigma points 32 bins hold <n|h> to 0.015 of the exact FFT
-# (time-only bins: 0.4 at 32, 0.03 at 256) and cost 1.7x the noise-free fast ln L. `snakemake --cores 2
+# the model's noise-free best fit: the ratio of a template to the reference's carrier is
+# interpolated at order `order` on bins that start from n_bins (half equal in time, half equal
+# in the reference's f_gw) and are bisected where `templates` draws of the noise-free posterior
+# (moved template_scale times as far from the best fit) interpolate worst, until the largest
+# predicted error sd is target_sd or the summary holds max_points points. Around a plunging
+# reference's end, from direct_s before twice the earliest draw's plunge offset to direct_s
+# after twice the latest's, samples are taken one by one. Measured on seed 1 (12 posterior points each, against the
+# exact FFT): case 1 <n|h> within 0.06 with 117 points (the 32 fixed bins before: 1.4), case 2
+# within 0.011, case 3 within 0.04. Posterior draws moved 1.5 times out leave case 3's ridge
+# (the noise-free fast ln L itself is off by 20-50 there), hence scale 1. Without templates (the
+# coverage test) the n_bins starting bins are used as they are. `snakemake --cores 2
 # noise_study` analyses study.cases in each of study.seeds and writes results/noise/bias.md:
 # the paper's A and n bias against the scatter of the posterior medians over realisations.
 noise:
-  n_bins: 32
+  n_bins: 16
   refine_to_s: 600.0
+  order: 4
+  direct_s: 60.0
+  templates: 48
+  template_scale: 1.0
+  target_sd: 0.03
+  max_points: 160
   models: [torque]
   check_points: 12
   study:
@@ -88,12 +101,15 @@ noise:
 # The opt-in coverage (P-P) test (docs/physics.md section 12): `snakemake --cores 2 coverage`
 # draws n_injections binaries uniformly from the box z in [-width_sigma, width_sigma]^12 about
 # case2_analytic's torque-model fit (case 2's binary over 0.2 yr with a power-law torque), puts
-# each in its own noise realisation and samples it with the sampler settings below.
+# each in its own noise realisation and samples it with the sampler settings below. With no
+# posterior to refine them for, each injection's heterodyne keeps n_bins bins (noise.order
+# 4: 129 points; case 2 <n|h> within 0.0015 of the exact FFT after the correction).
 coverage:
   case: case2_analytic
   n_injections: 100
   width_sigma: 5.0
   seed: 2026
+  n_bins: 32
 
 # Nested sampling (dynesty) of each (case, model): the torque model (power-law template, 12
 # parameters) and the vacuum model (A = n = 0). checkpoint_every is operational: changing it

@@ -107,7 +107,9 @@ INVALID = [
     # noisy data and the coverage test
     ("noise.study.cases", ["case9"], ["noise.study.cases.0", "'case9' is not a case"]),
     ("noise.study.seeds", [-1], ["noise.study.seeds.0", ">= 0"]),
-    ("noise.n_bins", 2, ["noise.n_bins", ">= 4"]),
+    ("noise.n_bins", 1, ["noise.n_bins", ">= 2"]),
+    ("noise.target_sd", NAN, ["noise.target_sd", "not a finite number"]),
+    ("noise.order", 1, ["noise.order", ">= 2"]),
     ("noise.refine_to_s", NAN, ["noise.refine_to_s", "not a finite number"]),
     ("noise.models", ["torque", "magic"], ["noise.models.1", "vacuum"]),
     ("cases.case1.noise_seeds", [1.5], ["cases.case1.noise_seeds.0", "not of type 'integer'"]),

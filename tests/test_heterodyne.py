@@ -4,11 +4,13 @@
 import numpy as np
 import pytest
 
-from emrigas.heterodyne import NoiseRealisation, noise_dataset, noise_terms, whitened_series
+from emrigas.heterodyne import (NoiseRealisation, interpolation_variance, noise_dataset,
+                                noise_terms, strain_weights, whitened_series)
 from emrigas.inner_products import channel_spectra, spectral_product, tukey
 from emrigas.likelihood import case_likelihood
 from emrigas.noise import NoiseModel, noise_spectrum
 
+from test_likelihood import WAVEFORM, _fisher, _setup
 from test_likelihood import case2  # noqa: F401  (module fixture: case 2 with a power law)
 
 
@@ -59,9 +61,14 @@ def test_whitened_noise_gives_the_exact_product_by_parseval():
     assert 2 * dt * sum(np.sum(c * v) for c in u) == pytest.approx(exact, rel=1e-9)
 
 
+# the starting bins only (no posterior draws), as the coverage test uses them
+HETERODYNE = {"n_bins": 32, "refine_to_s": 600.0, "order": 4, "direct_s": 60.0, "templates": 0,
+              "template_scale": 1.0, "target_sd": 0.03, "max_points": 1000}
+
+
 @pytest.fixture(scope="module")
 def noisy_case2(case2):  # noqa: F811
-    ds = noise_dataset(case2, 11, 32, 600.0, {})
+    ds = noise_dataset(case2, 11, HETERODYNE, {})
     like = case_likelihood(case2.case, case2.inspiral, case2.d_l_gpc, case2.flux,
                            case2.traj_cfg, case2.wf_cfg, (-8.58e-5, 4.0), noisy=noise_terms(ds))
     return like, ds
@@ -112,3 +119,99 @@ def test_heterodyned_noise_term_matches_the_fft(case2, noisy_case2):  # noqa: F8
     # 0.003-0.004 before, within 0.0006 after (a mis-signed c doubles it to 0.007)
     residual = terms[:, 0] - terms[:, 1] - ds.attrs["nh_correction"]
     assert np.max(np.abs(residual)) < 0.0015, residual
+
+
+def test_strain_weights_give_the_exact_product(case2):  # noqa: F811
+    """2 sum_j q_j w_j h_j with q = irfft(n~ / S) equals the exact FFT <n|h> for the windowed
+    injection (Parseval, to 1e-8): a stray 1/dt or sqrt(S), or a dropped window, fails."""
+    from emrigas.injection import channels
+
+    dt = case2.wf_cfg["dt_s"]
+    _, h1, h2 = channels(case2.case, case2.inspiral, case2.d_l_gpc, dt)
+    real = NoiseRealisation(4, case2.noise, dt, case2.taper, h1.size)
+    spec = real.spectra()
+    w = tukey(h1.size, case2.taper)
+    q = [strain_weights(real.f, c, real.n_fft, case2.noise)[:h1.size] for c in spec]
+    exact = real.product(spec, (h1, h2))
+    assert 2.0 * np.sum(w * (q[0] * h1 + q[1] * h2)) == pytest.approx(exact, rel=1e-8)
+    assert abs(exact) > 1.0  # a product of zero would pass any relative test
+
+
+@pytest.fixture(scope="module")
+def plunging(root, teukolsky):
+    """The test config's short_powerlaw case (SNR 50, plunges after 1.8 days at 14.5 mHz)."""
+    import yaml
+
+    cfg = yaml.safe_load((root / "config/test.yaml").read_text())
+    return _setup(cfg["cases"]["short_powerlaw"], teukolsky, cfg["trajectory"], -8.58e-5, 4.0,
+                  50.0, WAVEFORM)
+
+
+def test_plunging_templates_need_the_direct_samples(plunging):
+    """About a plunging reference, templates of its 3-sigma region plunge at different times;
+    the summary that takes the plunge sample by sample gives <n|h> at 8 such points within
+    0.05 of the exact FFT after the reference's correction (measured 0.036: the rest is the
+    local whitening of this 0.02-yr case's 30-s window ramps, which ``predicted_sd`` does not
+    include), and its predicted interpolation error is small (0.006). Interpolating the plunge
+    like the rest errs by 0.09 at one point: a direct window dropped or misplaced, or its
+    strain coefficients taken as whitened ones, fail."""
+    from emrigas.fisher import contour_points
+
+    like = plunging
+    exact = like.exact
+    basis = _fisher(like).white_basis
+    draw = [like.reference(t).data for t in contour_points(like.fast, like.theta_injection,
+                                                            basis, 8, 3.0, seed=3)]
+    points = contour_points(like.fast, like.theta_injection, basis, 8, 3.0, seed=4)
+    het = {"n_bins": 8, "refine_to_s": 600.0, "order": 4, "direct_s": 60.0,
+           "templates": 8, "template_scale": 1.0, "target_sd": 0.01, "max_points": 200}
+    errors = {}
+    for direct_s in (60.0, 0.0):
+        ds = noise_dataset(like, 21, dict(het, direct_s=direct_s), {}, templates=draw)
+        noisy = case_likelihood(like.case, like.inspiral, like.d_l_gpc, like.flux,
+                                like.traj_cfg, like.wf_cfg, (-8.58e-5, 4.0),
+                                noisy=noise_terms(ds))
+        spec = noisy.exact.noise_spectra
+        err = []
+        for theta in points:
+            f, hs = channel_spectra(exact.template(theta), exact.dt_s, exact.taper)
+            err.append(noisy.fast.terms(theta)[3] + ds.attrs["nh_correction"]
+                       - spectral_product(f, spec, hs, like.noise.psd(f)))
+        errors[direct_s] = (np.array(err), ds)
+    err, ds = errors[60.0]
+    assert ds.attrs["direct_samples"] > 12
+    assert np.max(np.abs(err)) < 0.05, err
+    assert ds.attrs["predicted_sd"] < 0.01
+    assert np.max(np.abs(errors[0.0][0])) > 0.07, errors[0.0][0]
+
+
+def test_interpolation_variance_is_that_of_the_residual(case2):  # noqa: F811
+    """Two templates whose heterodyne error is known: the reference with a phase ramp of one
+    GW cycle per half bin looks like the reference itself at every node of order 2 (ends and
+    middle), so the interpolant follows none of the ramp and the predicted variance is
+    int |G|^2 |e^{i dPsi} - 1|^2 dt, here by the trapezoid rule on 2 million points (within
+    1e-4; 0.86 of 2 <h|h>, as case 2's power rises within a cycle); a ramp of 0.1 rad over the
+    observation is followed at order 4 on the 32 starting bins, to below 1e-6 <h|h>. A
+    mis-scaled quadrature or a basis on the wrong nodes fails the first, a ratio taken to the
+    wrong signal the second."""
+    import copy
+
+    from emrigas.heterodyne import _sky, _whitened
+
+    from emrigas.heterodyne import bin_edges
+
+    ref = case2.fast.data
+    edges = np.linspace(0.0, ref.t_end_s, 9)
+    out = []
+    for order, psi_rate, bins in ((2, 4.0 * np.pi / edges[1], edges),
+                                  (4, 0.1 / ref.t_end_s, bin_edges(ref, 32, 600.0))):
+        ramp = copy.copy(ref)  # Psi = 2 Phi_phi + ...
+        ramp.phi, ramp.omega = ref.phi + 0.5 * psi_rate * ref.grid, ref.omega + 0.5 * psi_rate
+        out.append(interpolation_variance(bins, order, ref, [ramp], case2.noise).sum())
+    t = np.linspace(0.0, ref.t_end_s, 2_000_001)
+    power = np.sum(np.abs(_whitened(t, ref.kernel_args, _sky(ref), *case2.noise.kernel_args,
+                                    False)) ** 2, axis=0)
+    dpsi = 4.0 * np.pi * t / edges[1]
+    assert out[0] == pytest.approx(np.trapezoid(2.0 * power * (1.0 - np.cos(dpsi)), t), rel=1e-4)
+    assert 0.5 * ref.dd < out[0] < 2.5 * ref.dd
+    assert out[1] < 1e-6 * ref.dd, out[1] / ref.dd

@@ -354,7 +354,8 @@ def test_interrupted_posterior_resumes_exactly_and_only_its_own_checkpoint(tmp_p
 @pytest.mark.slow
 def test_noise_study_and_coverage_targets_run(test_dag):
     """`snakemake noise_study coverage` on the test config: the noisy realisations have the
-    PSD (<n|n>/n_dof within 5 sigma of 1), the study's table has A and n rows over both
+    PSD (<n|n>/n_dof within 5 sigma of 1) and heterodyne bins refined for the noise-free
+    posterior (a rule not wired to it has no templates), the study's table has A and n rows over both
     seeds with finite spreads, and the P-P products hold one quantile in [0, 1] per injection
     and parameter with KS p-values (a quantile computed from the wrong samples or an injection
     not drawn from the box would leave quantiles pinned at 0 or 1)."""
@@ -365,6 +366,10 @@ def test_noise_study_and_coverage_targets_run(test_dag):
     for seed in (1, 2):
         with xr.open_dataset(work / f"results/short_powerlaw/noise{seed}/noise_torque.nc") as ds:
             assert abs(ds.attrs["nn_over_n_dof"] - 1) < 5 * ds.attrs["nn_over_n_dof_sigma"]
+            # the rule refined the bins for the noise-free posterior's draws, and the plunge
+            # of this case is sampled directly
+            assert ds.attrs["n_templates"] > 0 and ds.attrs["direct_samples"] > 0
+            assert np.isfinite(ds.attrs["predicted_sd"])
     rows = list(csv.DictReader(open(work / "results/noise/bias.csv")))
     assert [r["parameter"] for r in rows] == ["A", "n"]
     assert all(int(r["realisations"]) == 2 and float(r["spread_of_medians"]) > 0 for r in rows)

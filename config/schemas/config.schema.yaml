@@ -141,10 +141,22 @@ properties:
       Gaussian noise realisation, sampled with the heterodyned noise term.
     default: {}
     properties:
-      n_bins: {type: integer, minimum: 4, maximum: 4096, default: 32,
-               description: "heterodyne bins, half equal in time, half in f_gw (3 points each)"}
+      n_bins: {type: integer, minimum: 2, maximum: 4096, default: 16,
+               description: "starting heterodyne bins, half equal in time, half in f_gw"}
       refine_to_s: {type: number, exclusiveMinimum: 0, default: 600.0,
-                    description: "a plunging reference's bins halve towards its end down to this length [s]"}
+                    description: "without direct samples, a plunging reference's bins halve towards its end down to this length [s]"}
+      order: {type: integer, minimum: 2, maximum: 12, default: 4,
+              description: "interpolation order per bin (order points per bin, Chebyshev-Lobatto)"}
+      direct_s: {type: number, minimum: 0, maximum: 86400, default: 60.0,
+                 description: "margin [s] around twice the posterior draws' plunge offsets within which a plunging reference's samples are taken one by one; 0: none"}
+      templates: {type: integer, minimum: 0, maximum: 1000, default: 48,
+                  description: "noise-free posterior draws that the bins are refined for; 0: the starting bins as they are"}
+      template_scale: {type: number, exclusiveMinimum: 0, maximum: 5, default: 1.0,
+                       description: "the draws are moved this many times as far from the best fit"}
+      target_sd: {type: number, exclusiveMinimum: 0, maximum: 10, default: 0.03,
+                  description: "bisect bins until every draw's predicted noise-term error sd is below this"}
+      max_points: {type: integer, minimum: 3, maximum: 100000, default: 160,
+                   description: "or until the summary would hold more points than this"}
       models: {type: array, items: {enum: [torque, vacuum]}, uniqueItems: true, minItems: 1,
                default: [torque], description: "models sampled on noisy data"}
       check_points: {type: integer, minimum: 2, maximum: 1000, default: 12,
@@ -171,6 +183,8 @@ properties:
       seed: {type: integer, minimum: 0, default: 2026, description: "seed of the injections' draws and noise"}
       nlive: {type: integer, minimum: 25, maximum: 10000, description: "live points (default: sampler.nlive)"}
       maxcall: {type: integer, minimum: 1000, description: "cap on likelihood calls per injection (tests)"}
+      n_bins: {type: integer, minimum: 2, maximum: 4096, default: 32,
+               description: "heterodyne bins about each injection (no posterior to refine them for; noise.order per bin)"}
   cases:
     type: object
     minProperties: 1

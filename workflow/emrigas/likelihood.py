@@ -49,18 +49,32 @@ def _panel_nodes(r_top, r_bot, x, a, q, flux, cx, pre, tp, tb, tc, g1, om):
     return True
 
 
+# Bonnet's recurrence P_{m+1} = ((2m + 1) x P_m - m P_{m-1}) / (m + 1) and the tail
+# int_x^1 P_m = (P_{m-1} - P_{m+1}) / (2m + 1) with their divisions done once: in the noise
+# term's Newton iterations they were most of the cost of a point
+_M = np.arange(64.0)
+_REC_A, _REC_B, _TAIL = (2 * _M + 1) / (_M + 1), _M / (_M + 1), 1.0 / (2 * _M + 1)
+
+
 @njit(cache=True)
-def _series(a, xx, p):
-    """(sum a_m P_m(xx), int_xx^1 sum a_m P_m) of a Legendre series; p: work array."""
+def _series_pair(a, b, xx, p):
+    """(sum a_m P_m(xx), int_xx^1 sum b_m P_m) of two Legendre series with one recurrence;
+    p: work array."""
     nq = a.size
     p[0], p[1] = 1.0, xx
     for m in range(1, nq):
-        p[m + 1] = ((2 * m + 1) * xx * p[m] - m * p[m - 1]) / (m + 1)
-    value, tail = a[0], a[0] * (1.0 - xx)
+        p[m + 1] = _REC_A[m] * xx * p[m] - _REC_B[m] * p[m - 1]
+    value, tail = a[0], b[0] * (1.0 - xx)
     for m in range(1, nq):
         value += a[m] * p[m]
-        tail += a[m] * (p[m - 1] - p[m + 1]) / (2 * m + 1)
+        tail += b[m] * (p[m - 1] - p[m + 1]) * _TAIL[m]
     return value, tail
+
+
+@njit(cache=True)
+def _series(a, xx, p):
+    """(sum a_m P_m(xx), int_xx^1 sum a_m P_m) of a Legendre series; p: work array."""
+    return _series_pair(a, a, xx, p)
 
 
 @njit(cache=True)
@@ -114,19 +128,26 @@ def _noise_points(ip, t_lo, t_hi, last, het, a1, a2, a3, half, t_top, phi_top, m
     ([t_lo, t_hi] for the template's ``last``), from point index ``ip`` on (``heterodyne``
     module); returns (sum, next index). a1, a2, a3: Legendre series of the panel's -dt/dr,
     -dPhi/dr and Omega."""
-    t_pts, coef = het
+    t_pts, coef, first_direct = het
     total = 0.0
+    x_prev, t_prev = 1.0, t_lo  # the panel starts at x = 1
     while ip < t_pts.size and (t_pts[ip] < t_hi or (last and t_pts[ip] <= t_hi)):
         if t_pts[ip] >= t_lo:
             tau = t_pts[ip] / m1_s
-            guess = 1.0 - 2.0 * (t_pts[ip] - t_lo) / (t_hi - t_lo) if t_hi > t_lo else 0.0
+            # linear in t from the last point solved (or the panel's start) to the panel's end
+            if t_hi > t_prev:
+                guess = x_prev - (x_prev + 1.0) * (t_pts[ip] - t_prev) / (t_hi - t_prev)
+            else:
+                guess = x_prev
             xx = _time_to_x(a1, half, t_top, tau, guess, p)
-            om, _ = _series(a3, xx, p)
-            _, tail = _series(a2, xx, p)
+            x_prev, t_prev = xx, t_pts[ip]
+            om, tail = _series_pair(a3, a2, xx, p)
             e1, e2, doppler, f = envelope_node(t_pts[ip], om, m1_s, m2_over_d, sky)
             psi = 2.0 * (phi_top + half * tail) + doppler
-            s = psd_value(observed_frequency(t_pts[ip], f, sky), noise_code, t_obs_yr)
-            g = complex(math.cos(psi), math.sin(psi)) / math.sqrt(s)
+            g = complex(math.cos(psi), math.sin(psi))
+            if ip < first_direct:  # interpolation points take the whitened G; samples the strain
+                g /= math.sqrt(psd_value(observed_frequency(t_pts[ip], f, sky), noise_code,
+                                         t_obs_yr))
             total += (coef[0, ip] * e1 * g + coef[1, ip] * e2 * g).real
         ip += 1
     return total, ip
@@ -144,8 +165,9 @@ def _fast_terms(theta, r_stop, layout, flux, quad, noise, data, het):
     and last T_obs) is split there, so that no integrand has a kink or jump inside a panel;
     the integrand carries the window squared, as the FFT reference does. ``flux`` =
     ``FluxModel.args``; ``quad`` = ``gauss_legendre``; ``noise`` = ``NoiseModel.kernel_args``;
-    ``data`` = ``InjectionData.kernel_args``; ``het`` = (T_p [s], C_p) of
-    ``heterodyne.summary_coefficients``. Returns nans outside the template's regime.
+    ``data`` = ``InjectionData.kernel_args``; ``het`` = (T_p [s], C_p, index of the first
+    direct sample) of ``heterodyne.summary_coefficients``. Returns nans outside the
+    template's regime.
     """
     cuts, t_w, taper, bounds = layout
     x, w, jmat, coef = quad
@@ -200,10 +222,12 @@ def _fast_terms(theta, r_stop, layout, flux, quad, noise, data, het):
         last = icut == cuts.size - 1 if split else r_bot <= r_stop
         if noisy:  # panel ends in s: exactly the cut where split (a point may sit on T_obs)
             t_end_s = cuts[icut] if split else t_bot * m1_s
-            part, ip = _noise_points(ip, t_start_s, t_end_s, last, het, coef @ g1,
-                                     coef @ g2, coef @ om, half, t_top, phi_top, m1_s,
-                                     m2_over_d, sky, noise_code, t_obs_yr, work)
-            nh += part
+            # most panels hold no point: their Legendre series are not needed
+            if ip < het[0].size and (het[0][ip] < t_end_s or last):
+                part, ip = _noise_points(ip, t_start_s, t_end_s, last, het, coef @ g1,
+                                         coef @ g2, coef @ om, half, t_top, phi_top, m1_s,
+                                         m2_over_d, sky, noise_code, t_obs_yr, work)
+                nh += part
             t_start_s = t_end_s
         if last:
             break
@@ -233,25 +257,28 @@ def _fast_lnl(theta, domain, dd, layout, flux, quad, noise, data, het, offset):
     return -0.5 * resid + nh + offset
 
 
-NO_NOISE = (np.zeros(0), np.zeros((2, 0), np.complex128))
+NO_NOISE = (np.zeros(0), np.zeros((2, 0), np.complex128), 0)
 
 
 class FastLikelihood:
     """ln L(theta) = -<d - h|d - h> / 2 over ``PARAMETERS`` for data d = s + n: s an
     ``InjectionData`` (``_fast_terms``), n absent or a noise realisation given by its
-    heterodyne summary ``noise_terms`` = (T_p, C_p, <n|n>, <n|s>, c), c the exact minus the
-    heterodyned <n|h_ref> at the summary's reference (``heterodyne``), in one
-    compiled call; -inf outside the domain, where the torque leaves the template's regime, or
+    heterodyne summary ``noise_terms`` = (T_p, C_p, first direct sample, <n|n>, <n|s>, c), c
+    the exact minus the heterodyned <n|h_ref> at the summary's reference (``heterodyne``), in
+    one compiled call; -inf outside the domain, where the torque leaves the template's regime, or
     if the quadrature fails (|s - h|^2 < 0; counted in ``n_failed``)."""
 
     def __init__(self, data, flux, stop_offset, nq=12, noise_terms=None):
         self.data, self.flux, self.stop_offset = data, flux, float(stop_offset)
+        if not 2 <= nq < _M.size:
+            raise ValueError(f"nq = {nq}: the Legendre recurrences hold 2 to {_M.size - 1} nodes")
         self.quad = gauss_legendre(nq)
         if noise_terms is None:
             het, offset = NO_NOISE, 0.0
         else:
-            t_p, c_p, nn, ns, correction = noise_terms
-            het = (np.ascontiguousarray(t_p, float), np.ascontiguousarray(c_p, np.complex128))
+            t_p, c_p, first_direct, nn, ns, correction = noise_terms
+            het = (np.ascontiguousarray(t_p, float), np.ascontiguousarray(c_p, np.complex128),
+                   int(first_direct))
             offset = -float(ns) - 0.5 * float(nn) + float(correction)
         self.args = ((float(flux.spin_range[0]), float(flux.spin_range[1]), self.stop_offset),
                      float(data.dd), (data.cuts, float(data.t_w), float(data.taper), data.bounds),
@@ -340,7 +367,7 @@ class CaseLikelihood:
     fast ln L for data = the power-law template at theta (maximum 0 there: the Fisher matrix
     is its Hessian). ``exact`` is built on first use (it costs a full-rate waveform).
     ``noisy``: None (noise-free data) or the noise realisation's summary (``noise_seed``,
-    ``t_points``, ``coefficients``, ``nn``, ``ns``, ``nh_correction``:
+    ``t_points``, ``coefficients``, ``first_direct``, ``nn``, ``ns``, ``nh_correction``:
     ``heterodyne.noise_dataset``).
     """
 
@@ -353,7 +380,8 @@ class CaseLikelihood:
         self.theta_injection = case_parameters(case, d_l_gpc, *expected)
         self.noisy = noisy
         terms = None if noisy is None else (noisy["t_points"], noisy["coefficients"],
-                                            noisy["nn"], noisy["ns"], noisy["nh_correction"])
+                                            noisy["first_direct"], noisy["nn"], noisy["ns"],
+                                            noisy["nh_correction"])
         self.fast = FastLikelihood(self._data(inspiral, case, d_l_gpc), flux, self.stop_offset,
                                    noise_terms=terms)
         self._exact = None

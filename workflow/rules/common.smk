@@ -51,7 +51,8 @@ TRAJECTORY = select(config["trajectory"], ["rtol", "atol_r", "atol_phi", "stop_o
 NOISE = select(config["waveform"], ["noise_curve", "confusion", "taper", "dt_s"])
 SAMPLER = select(config["sampler"], ["nlive", "bound", "sample", "dlogz", "seed", "walks", "maxcall"])
 EDGE = config["sampler"]["edge"]
-HETERODYNE = select(config["noise"], ["n_bins", "refine_to_s"])
+HETERODYNE = select(config["noise"], ["n_bins", "refine_to_s", "order", "direct_s", "templates",
+                                      "template_scale", "target_sd", "max_points"])
 NOISY_CHECK = {"check_points": config["noise"]["check_points"],
                "check_radius": config["likelihood"]["check_radius"],
                "seed": config["likelihood"]["seed"]}

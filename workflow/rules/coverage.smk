@@ -14,7 +14,7 @@ rule coverage_injection:
     params:
         case_name=COVERAGE.get("case"),
         case=lambda wc: case_keys(config["cases"][COVERAGE["case"]], INSPIRAL_KEYS, SKY_KEYS),
-        coverage=select(COVERAGE, ["case", "width_sigma", "seed", "nlive", "maxcall"]),
+        coverage=select(COVERAGE, ["case", "width_sigma", "seed", "nlive", "maxcall", "n_bins"]),
         flux=FLUX,
         trajectory=TOLERANCES,
         waveform=NOISE,

@@ -7,6 +7,7 @@
 rule noise_realisation:
     input:
         reference="results/{case}/fit_{model}.nc",
+        posterior="results/{case}/posterior_{model}.nc",
         trajectory="results/{case}/injection/trajectory.nc",
         distance="results/{case}/distance.nc",
         flux_table=flux_table_input,

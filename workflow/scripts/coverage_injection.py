@@ -38,9 +38,9 @@ case["torque"] = {"source": "power_law", "A": float(truth[10]), "n": float(truth
 inspiral = base.template_inspiral(truth)
 clean = case_likelihood(case, inspiral, truth[5], base.flux, sm.params.trajectory,
                         sm.params.waveform, expected=(truth[10], truth[11]))
-het = dict(sm.params.heterodyne)
+het = dict(sm.params.heterodyne, n_bins=cov["n_bins"])
 noise_seed = int(cov["seed"]) * 100003 + index
-noise = noise_dataset(clean, noise_seed, het["n_bins"], het["refine_to_s"], {})
+noise = noise_dataset(clean, noise_seed, het, {})  # no posterior yet: the starting bins
 like = case_likelihood(case, inspiral, truth[5], base.flux, sm.params.trajectory,
                        sm.params.waveform, expected=(truth[10], truth[11]),
                        noisy=noise_terms(noise))
