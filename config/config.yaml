@@ -76,9 +76,11 @@ likelihood:
 # (moved template_scale times as far from the best fit) interpolate worst, until the largest
 # predicted error sd is target_sd or the summary holds max_points points. Around a plunging
 # reference's end, from direct_s before twice the earliest draw's plunge offset to direct_s
-# after twice the latest's, samples are taken one by one. Measured on seed 1 (12 posterior points each, against the
-# exact FFT): case 1 <n|h> within 0.06 with 117 points (the 32 fixed bins before: 1.4), case 2
-# within 0.011, case 3 within 0.04. Posterior draws moved 1.5 times out leave case 3's ridge
+# after twice the latest's, samples are taken one by one. Noise study, 13 noisy-posterior
+# points x 5 seeds against the exact FFT: whole noisy ln L within 0.026 (case 2) and 0.086
+# (case 3) with 61-157 points; case 1 within 0.10-0.23 with 120-123 points, its noise term
+# within 0.06 and the rest the envelope ln L's own plunge error (the 32 fixed quadratic
+# bins before: 1.2-3.5). Posterior draws moved 1.5 times out leave case 3's ridge
 # (the noise-free fast ln L itself is off by 20-50 there), hence scale 1. Without templates (the
 # coverage test) the n_bins starting bins are used as they are. `snakemake --cores 2
 # noise_study` analyses study.cases in each of study.seeds and writes results/noise/bias.md:
