@@ -53,6 +53,8 @@ SAMPLER = select(config["sampler"], ["nlive", "bound", "sample", "dlogz", "seed"
 EDGE = config["sampler"]["edge"]
 HETERODYNE = select(config["noise"], ["n_bins", "refine_to_s", "order", "direct_s", "templates",
                                       "template_scale", "target_sd", "max_points"])
+# the coverage injections keep their starting bins (coverage.n_bins): no refinement keys
+COVERAGE_HETERODYNE = select(config["noise"], ["refine_to_s", "order", "direct_s"])
 NOISY_CHECK = {"check_points": config["noise"]["check_points"],
                "check_radius": config["likelihood"]["check_radius"],
                "seed": config["likelihood"]["seed"]}

@@ -18,7 +18,7 @@ rule coverage_injection:
         flux=FLUX,
         trajectory=TOLERANCES,
         waveform=NOISE,
-        heterodyne=HETERODYNE,
+        heterodyne=COVERAGE_HETERODYNE,
         sampler=SAMPLER,
         edge=EDGE,
         priors=lambda wc: merged_priors(COVERAGE["case"]),
