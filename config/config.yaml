@@ -55,11 +55,22 @@ torque_tables:
 # frequencies raises case 3's FFT SNR by 8%. A 1e-4 taper removes it and leaves the envelope
 # SNR within 0.1% (cases 1, 2) and 1.5% (case 3). Longer ramps would taper the loudest cycles
 # of cases 2 and 3 (12-h ramps lower their D_L by 7-8%).
+#
+# Plunging data (case 1): an abrupt cut-off rings for cycles once whitened, which the envelope
+# integral cannot follow, so the fast ln L splits every inner product with a window chi that is
+# 1 within plunge_window_s of the data's plunge and ramps (sin^2, plunge_ramp_s) to 0: the
+# envelope integrals carry 1 - chi^2, the chi-weighted samples are summed exactly with the FFT's
+# lag kernel (docs/physics.md section 7). Case 1, 40 points of the torque posterior and twice as
+# far out, against the exact FFT: 0.002-0.20 off without the window (following the templates'
+# plunge offset, up to 56 s), within 0.013 with it where ln L > -200. Case 1's fast ln L then
+# costs ~92 us instead of ~70 (30 samples per call at 10 s).
 waveform:
   dt_s: 10.0
   noise_curve: scird
   confusion: false
   taper: 1.0e-4
+  plunge_window_s: 100.0
+  plunge_ramp_s: 200.0
 
 
 # Fast-versus-exact check of ln L at points in the 3-sigma ellipse of each case's torque-model

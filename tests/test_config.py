@@ -70,6 +70,8 @@ INVALID = [
     ("trajectory.rtol", -1.0, ["trajectory.rtol", "> 0"]),
     ("waveform.confusion", "yes", ["waveform.confusion", "not of type 'boolean'"]),
     ("waveform.noise_curve", "lisa", ["waveform.noise_curve", "scird"]),
+    ("waveform.plunge_window_s", -1.0, ["waveform.plunge_window_s", ">= 0"]),
+    ("waveform.plunge_ramp_s", NAN, ["waveform.plunge_ramp_s", "not a finite number"]),
     ("sampler.nlive", 300.0, ["sampler.nlive", "not of type 'integer'"]),
     ("sampler.nlive", 10, ["sampler.nlive", ">= 25"]),
     ("sampler.edge.share", 1.5, ["sampler.edge.share", "< 1"]),
@@ -82,6 +84,7 @@ INVALID = [
     ("cases.case1.a", 0.99, ["cases.case1.a", "flux table's coverage", "0.95"]),
     ("cases.case2.r0", 2.0, ["cases.case2.r0", "r_isco"]),
     ("waveform.dt_s", 100.0, ["waveform.dt_s", "Nyquist", "case1", "6.6"]),
+    ("waveform.plunge_ramp_s", 30.0, ["waveform.plunge_ramp_s", "5 samples", ">= 50 s"]),
     ("trajectory.output_dt_s", 1.0e9, ["trajectory.output_dt_s", "shorter than", "T_obs"]),
     ("disk.cases", ["case9"], ["disk.cases.0", "'case9' is not a case"]),
     ("disk.log10_alpha", [0.0, -3.0], ["disk.log10_alpha", "not an interval"]),
@@ -161,6 +164,7 @@ def test_nyquist_boundary(paper_config, root, dt, ok):
     cfg["disk"]["cases"] = cfg["noise"]["study"]["cases"] = ["case1"]
     del cfg["coverage"]
     cfg["waveform"]["dt_s"] = dt
+    cfg["waveform"]["plunge_ramp_s"] = 5 * dt  # the ramp spans 5 samples (its own check)
     if ok:
         check(cfg, root)
     else:

@@ -14,7 +14,8 @@ from emrigas.parameters import INDEX, physical_limits
 from emrigas.torques import TorqueModel
 from emrigas.trajectory import integrate_inspiral, tolerances
 
-WAVEFORM = {"dt_s": 10.0, "noise_curve": "scird", "taper": 1.0e-4}
+WAVEFORM = {"dt_s": 10.0, "noise_curve": "scird", "taper": 1.0e-4, "plunge_window_s": 100.0,
+            "plunge_ramp_s": 200.0}
 
 
 @pytest.fixture(scope="module")

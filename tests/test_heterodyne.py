@@ -150,11 +150,12 @@ def plunging(root, teukolsky):
 def test_plunging_templates_need_the_direct_samples(plunging):
     """About a plunging reference, templates of its 3-sigma region plunge at different times;
     the summary that takes the plunge sample by sample gives <n|h> at 8 such points within
-    0.05 of the exact FFT after the reference's correction (measured 0.036: the rest is the
-    local whitening of this 0.02-yr case's 30-s window ramps, which ``predicted_sd`` does not
-    include), and its predicted interpolation error is small (0.006). Interpolating the plunge
-    like the rest errs by 0.09 at one point: a direct window dropped or misplaced, or its
-    strain coefficients taken as whitened ones, fail."""
+    0.06 of the exact FFT after the reference's correction (measured 0.052; 0.036 at the points
+    the fast ln L picked before its plunge window: the rest is the local whitening of this
+    0.02-yr case's 30-s window ramps, which ``predicted_sd`` does not include), and its
+    predicted interpolation error is small (0.009). Interpolating the plunge like the rest errs
+    by 0.19 at one point: a direct window dropped or misplaced, or its strain coefficients
+    taken as whitened ones, fail."""
     from emrigas.fisher import contour_points
 
     like = plunging
@@ -180,9 +181,9 @@ def test_plunging_templates_need_the_direct_samples(plunging):
         errors[direct_s] = (np.array(err), ds)
     err, ds = errors[60.0]
     assert ds.attrs["direct_samples"] > 12
-    assert np.max(np.abs(err)) < 0.05, err
+    assert np.max(np.abs(err)) < 0.06, err
     assert ds.attrs["predicted_sd"] < 0.01
-    assert np.max(np.abs(errors[0.0][0])) > 0.07, errors[0.0][0]
+    assert np.max(np.abs(errors[0.0][0])) > 0.12, errors[0.0][0]
 
 
 def test_interpolation_variance_is_that_of_the_residual(case2):  # noqa: F811

@@ -14,7 +14,8 @@ from emrigas.parameters import physical, physical_limits
 from emrigas.torques import TorqueModel
 from emrigas.trajectory import integrate_inspiral, tolerances
 
-WAVEFORM = {"dt_s": 10.0, "noise_curve": "scird", "taper": 1.0e-4}
+WAVEFORM = {"dt_s": 10.0, "noise_curve": "scird", "taper": 1.0e-4, "plunge_window_s": 100.0,
+            "plunge_ramp_s": 200.0}
 
 
 def _setup(case, flux, traj, amp, n, snr, waveform=WAVEFORM):
@@ -57,10 +58,12 @@ def short(root, teukolsky):
 @pytest.mark.parametrize("name", ["case2", "short"])
 def test_fast_matches_exact_across_the_posterior_region(name, request):
     """At 20 random points inside the 3-sigma likelihood region (fisher.contour_points) the
-    fast ln L is within 0.1 of the exact FFT ln L (the plunging short case: within the bound
-    below) and both order the points identically (a
+    fast ln L is within 0.1 of the exact FFT ln L, and both order the points identically (a
     wrong sign of the Doppler phase, of the cross polarisation, or a missing taper term
-    breaks the agreement by far more)."""
+    breaks the agreement by far more). The plunging short case is held to 0.02: there
+    template and data plunge seconds apart, and without the exact sums over the plunge
+    window (or with a wrong lag kernel) the envelope alone misses by 0.05-0.31, fast below
+    exact, following the offset of the plunge times."""
     like = request.getfixturevalue(name)
     points = contour_points(like.fast, like.theta_injection, _fisher(like).white_basis, 20,
                             3.0, seed=2)
@@ -68,21 +71,30 @@ def test_fast_matches_exact_across_the_posterior_region(name, request):
     exact = np.array([like.exact(p) for p in points])
     assert np.all(np.isfinite(exact))
     err = np.abs(fast - exact)
-    if name == "case2":
-        assert np.max(err) <= 0.1, np.c_[exact, err]
-        assert kendalltau(fast, exact).statistic == pytest.approx(1.0)
-    else:  # the envelope misses the FFT's leakage of the abrupt plunge: ~5% of ln L here,
-        # converged in the fast quadrature (20 nodes, 4x finer data) and in the FFT cadence,
-        # and more where template and data plunge at different times (fast below exact: over
-        # 100 such points, 5 seeds, the error follows |dt_end| with correlation 0.85, up to
-        # 0.31 at 19 s, 0.016 per s; which points a seed picks depends on the machine's
-        # rounding in the ill-conditioned Fisher matrix of this short case)
-        dt_end = np.array([abs(like.reference(p).data.t_end_s - like.fast.data.t_end_s)
-                           for p in points])
-        bound = 0.1 + 0.06 * np.abs(exact) + 0.02 * dt_end
-        assert np.all(err <= bound), np.c_[exact, err, dt_end]
-        assert kendalltau(fast, exact).statistic >= 0.9
+    assert np.max(err) <= (0.1 if name == "case2" else 0.02), np.c_[exact, err]
+    assert kendalltau(fast, exact).statistic == pytest.approx(1.0)
     assert exact.min() < -1.0  # the points probe the region, not just its centre
+
+
+def test_lag_kernel_sums_are_the_fft_inner_product():
+    """sum_jk a_j K(|j - k|) b_k equals inner_product_fft for series that vanish outside 64
+    consecutive samples of a long grid (odd and even FFT lengths): a missing factor on the
+    zero or Nyquist term, a wrong df dt^2 scale or a wrap-around breaks it."""
+    from scipy.linalg import toeplitz
+
+    from emrigas.inner_products import inner_product_fft
+    from emrigas.injection import lag_kernel
+
+    noise = NoiseModel("scird", False, 0.01 * YRSID_SI)
+    rng = np.random.default_rng(5)
+    for n in (30000, 30001):  # FFT lengths 30000 (with a Nyquist term) and 30375
+        a, b = np.zeros((2, n)), np.zeros((2, n))
+        j0 = n - 200
+        a[:, j0:j0 + 64], b[:, j0:j0 + 64] = rng.normal(size=(2, 2, 64))
+        kern = toeplitz(lag_kernel(noise, 10.0, n, 64))
+        fast = sum(a[c, j0:j0 + 64] @ kern @ b[c, j0:j0 + 64] for c in range(2))
+        exact = inner_product_fft(a, b, 10.0, noise)
+        assert fast == pytest.approx(exact, rel=1e-10)
 
 
 def test_likelihood_vanishes_at_the_injection(case2):

@@ -63,6 +63,10 @@ properties:
                   description: "add the Galactic confusion foreground (Karnesis et al. 2021)"}
       taper: {type: number, minimum: 0, maximum: 0.5, default: 0.0,
               description: "Tukey taper fraction of the exact FFT inner product"}
+      plunge_window_s: {type: number, minimum: 0, maximum: 86400, default: 100.0,
+                        description: "fast ln L of plunging data: exact lag-kernel sums where templates plunge, within this of the data's plunge [s]"}
+      plunge_ramp_s: {type: number, exclusiveMinimum: 0, maximum: 86400, default: 200.0,
+                      description: "length of the sin^2 ramps between the envelope integral and the exact sums [s]"}
   likelihood:
     type: object
     additionalProperties: false

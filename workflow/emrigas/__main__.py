@@ -81,7 +81,7 @@ def _parser():
 def main(argv=None):
     parser = _parser()
     args = parser.parse_args(argv)
-    from .config import ConfigError, validate_config
+    from .config import ConfigError, load_schema, validate_config, with_defaults
     from .parameters import PARAMETERS
 
     root = Path(args.config).resolve().parent.parent
@@ -89,10 +89,12 @@ def main(argv=None):
     if args.case not in cfg["cases"]:
         parser.error(f"--case {args.case!r}: allowed {', '.join(cfg['cases'])}")
     cfg = apply_overrides(cfg, args.case, args.set)
+    schema = root / "config/schemas/config.schema.yaml"
     try:
-        validate_config(cfg, root / "config/schemas/config.schema.yaml", root=root)
+        validate_config(cfg, schema, root=root)
     except ConfigError as err:
         parser.exit(2, f"{err}\n")
+    cfg = with_defaults(cfg, load_schema(schema))  # what Snakemake's validation fills in
     params = {}
     for item in getattr(args, "param", []):
         name, _, value = item.partition("=")

@@ -302,6 +302,16 @@ def _noise_problems(config):
     return problems
 
 
+def _window_problems(wf, min_samples=5):
+    """The plunge window's ramps span several samples: a ramp shorter than the cadence would
+    cut the envelope integral abruptly, the very thing the window is there to avoid."""
+    if wf["plunge_ramp_s"] < min_samples * wf["dt_s"]:
+        return [f"config key waveform.plunge_ramp_s: {wf['plunge_ramp_s']} s is shorter than "
+                f"{min_samples} samples of waveform.dt_s = {wf['dt_s']} s (allowed: >= "
+                f"{min_samples * wf['dt_s']:g} s)"]
+    return []
+
+
 def _torque_table_problems(config, root, spin_range):
     """Cross-references of torque tables and cases, and the format and coverage of real tables."""
     from .torque_tables import TorqueTableError, mapped_radius, read_table
@@ -406,6 +416,7 @@ def validate_config(config, schema_path, root="."):
     problems += _case_problems(cfg, spin_range)
     problems += _disk_problems(cfg)
     problems += _noise_problems(cfg)
+    problems += _window_problems(cfg["waveform"])
     problems += _torque_table_problems(cfg, root, spin_range)
     if problems:
         _fail(problems)

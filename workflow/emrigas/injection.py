@@ -14,7 +14,7 @@ from numba import njit
 
 from .constants import GPC_S, MTSUN_SI, YRSID_SI
 from .inner_products import (channel_spectra, gauss_legendre, snr_envelope, spectral_product,
-                             tukey_weight)
+                             tukey, tukey_weight)
 from .noise import CURVES, NoiseModel, psd_value
 from .waveform import aak_waveform, envelope_node, envelope_power, sky_frame
 
@@ -28,6 +28,12 @@ def channels(case, inspiral, d_l_gpc, dt_s):
     """(t [s], h_I, h_II) of a case's inspiral at distance d_l_gpc on ``time_grid`` (zero
     after the end of the inspiral)."""
     t = time_grid(case, dt_s)
+    return (t, *strain_at(case, inspiral, d_l_gpc, t))
+
+
+def strain_at(case, inspiral, d_l_gpc, t):
+    """(h_I, h_II) of a case's inspiral at distance d_l_gpc at times t [s] (zero after its
+    end)."""
     r, phi = inspiral(t)
     ok = np.isfinite(r)
     h = np.zeros((2, t.size))
@@ -36,7 +42,7 @@ def channels(case, inspiral, d_l_gpc, dt_s):
                                       case["phi_S"], case["theta_K"], case["phi_K"])
     if not np.all(np.isfinite(h)):
         raise RuntimeError("the waveform has non-finite samples")
-    return t, h[0], h[1]
+    return h[0], h[1]
 
 
 NOISE_OPTIONS = tuple((c, conf) for c in CURVES for conf in (False, True))
@@ -143,14 +149,54 @@ def envelope_grid(t, r, a, m1_s, m2_over_d, ang):
 
 
 @njit(cache=True)
-def data_power(t_nodes, w_nodes, t_w, taper, data, noise_code, t_obs_yr):
-    """<d|d> from quadrature nodes and weights in time [s]."""
+def data_power(t_nodes, w_nodes, t_w, taper, edges, data, noise_code, t_obs_yr):
+    """The envelope part of <d|d> (the window's squared weight times 1 - chi^2 of the plunge
+    window with ``edges``) from quadrature nodes and weights in time [s]."""
     total = 0.0
     for i in range(t_nodes.size):
         d1, d2, _, fd = data_node(t_nodes[i], data)
         total += (w_nodes[i] * tukey_weight(t_nodes[i], t_w, taper) ** 2
+                  * (1.0 - plunge_chi(t_nodes[i], edges) ** 2)
                   * (abs(d1) ** 2 + abs(d2) ** 2) / psd_value(fd, noise_code, t_obs_yr))
     return total
+
+
+@njit(cache=True)
+def plunge_chi(t, edges):
+    """The plunge window chi(t) [0..1] at time t [s]: 0 before edges[0] and after edges[3],
+    sin^2 ramps up to edges[1] and down from edges[2], 1 between (no window: edges inf)."""
+    if not edges[0] < t < edges[3]:
+        return 0.0
+    if t < edges[1]:
+        return math.sin(0.5 * math.pi * (t - edges[0]) / (edges[1] - edges[0])) ** 2
+    if t <= edges[2]:
+        return 1.0
+    return math.cos(0.5 * math.pi * (t - edges[2]) / (edges[3] - edges[2])) ** 2
+
+
+_LAG_KERNELS = {}
+
+
+def lag_kernel(noise, dt_s, n_samples, n_lags, f_min=1e-5):
+    """K(m) = 4 df dt^2 sum_{f >= f_min} cos(2 pi f m dt) / S(f) for lags m < n_lags, on the
+    frequencies of ``channel_spectra`` for n_samples samples: <a|b> = sum_jk a_j K(|j - k|) b_k
+    is the FFT inner product exactly, for series a, b that vanish outside n_lags consecutive
+    samples (the zero padding keeps the circular wrap out). Cached per noise model and grid."""
+    import scipy.fft
+
+    key = (noise.label, noise.t_obs_s, float(dt_s), int(n_samples), f_min)
+    if key not in _LAG_KERNELS or _LAG_KERNELS[key].size < n_lags:
+        n_fft = scipy.fft.next_fast_len(n_samples, real=True)
+        f = np.fft.rfftfreq(n_fft, d=dt_s)
+        weight = np.zeros(f.size)
+        keep = f >= f_min
+        weight[keep] = 4.0 * (f[1] - f[0]) * dt_s**2 / noise.psd(f[keep])
+        # irfft halves what it doubles: the zero and (n_fft even) Nyquist terms appear once
+        weight[0] *= 2.0
+        if n_fft % 2 == 0:
+            weight[-1] *= 2.0
+        _LAG_KERNELS[key] = 0.5 * n_fft * scipy.fft.irfft(weight, n_fft)[:max(n_lags, 1024)]
+    return _LAG_KERNELS[key][:n_lags]
 
 
 class InjectionData:
@@ -160,10 +206,18 @@ class InjectionData:
     j = 0..N, uniform in sqrt(t_end - t) (near the ISCO r - r_isco ~ sqrt(t_plunge - t)), with
     the inspiral's own dr/dt and Omega as slopes, so the interpolation is C^1 cubic Hermite.
     The envelopes H_I, H_II, the Doppler phase and f_gw are linear between grid points.
+
+    When the data plunge before the end of the window, the inner products are split by the
+    plunge window chi (1 within ``plunge_window_s`` of the plunge, sin^2 ramps of
+    ``plunge_ramp_s``; ``docs/physics.md`` section 7): the envelope integrals carry 1 - chi^2
+    and the chi-weighted samples are summed exactly with the FFT's lag kernel
+    (``plunge_args``), because an abrupt cut-off rings for cycles once whitened and the
+    envelope misses that by ~0.1 in ln L when template and data plunge seconds apart.
     """
 
     def __init__(self, case, inspiral, d_l_gpc, noise, dt_s=10.0, taper=0.0, n_grid=2**17,
-                 panel_yr=1.0, refine_m=100.0, refine_ratio=4.0):
+                 panel_yr=1.0, refine_m=100.0, refine_ratio=4.0, plunge_window_s=None,
+                 plunge_ramp_s=None):
         self.case, self.d_l_gpc, self.noise = case, float(d_l_gpc), noise
         m1, q, a = case["M1"], case["q"], case["a"]
         self.t_obs_s = case["T_obs"] * YRSID_SI
@@ -182,12 +236,24 @@ class InjectionData:
             grid, r, float(a), m1_s, m1 * q * MTSUN_SI / (self.d_l_gpc * GPC_S), angles)
         # the Tukey window of the FFT reference spans its samples 0, dt, ..., (n - 1) dt
         self.taper = float(taper)
-        self.t_w = (np.arange(0.0, self.t_obs_s, dt_s).size - 1) * dt_s
+        n_samples = time_grid(case, dt_s).size
+        self.t_w = (n_samples - 1) * dt_s
         cuts = [self.t_end_s, self.t_w, self.t_obs_s]
         if taper > 0:
             cuts += [0.5 * taper * self.t_w, (1.0 - 0.5 * taper) * self.t_w]
+        self.plunge_edges = np.full(4, np.inf)
+        if plunge_window_s is not None and self.t_end_s < self.t_w:
+            half_width, ramp = float(plunge_window_s), float(plunge_ramp_s)
+            self.plunge_edges = self.t_end_s + np.array([-half_width - ramp, -half_width,
+                                                         half_width, half_width + ramp])
+            cuts += list(self.plunge_edges)
         self.cuts = np.unique([c for c in cuts if 0.0 < c <= self.t_obs_s])
         edges_t = panel_times(self.t_end_s, m1_s, panel_yr * YRSID_SI, refine_m, refine_ratio)
+        if np.isfinite(self.plunge_edges[0]):
+            # the window's cuts end the panels there: no refinement edges within four
+            # window lengths of the end (each panel costs a call 5-10 us)
+            lo = self.t_end_s - 4.0 * (self.t_end_s - self.plunge_edges[0])
+            edges_t = edges_t[(edges_t < lo) | (edges_t == 0.0) | (edges_t >= self.t_end_s)]
         self.bounds = np.array([hermite(r, rdot, *locate(grid, float(t), self.t_end_s))
                                 for t in edges_t])  # decreasing radii
         edges_t = np.unique(np.concatenate([edges_t, self.cuts[self.cuts < self.t_end_s]]))
@@ -197,8 +263,39 @@ class InjectionData:
                                          for lo, hi in zip(edges_t[:-1], edges_t[1:])]))
         half = 0.5 * np.diff(fine)[:, None]
         nodes = (0.5 * (fine[1:] + fine[:-1])[:, None] + half * x).ravel()
-        self.dd = data_power(nodes, (half * w).ravel(), self.t_w, self.taper, self.kernel_args,
-                             *noise.kernel_args)
+        self.dd = data_power(nodes, (half * w).ravel(), self.t_w, self.taper, self.plunge_edges,
+                             self.kernel_args, *noise.kernel_args)
+        self._plunge_samples(case, inspiral, noise, dt_s, n_samples)
+
+    def _plunge_samples(self, case, inspiral, noise, dt_s, n_samples):
+        """The exact part of the split inner products: sample weights c_j = chi_j w_j (w the
+        Tukey window) and the data's lag-kernel sums q_j = sum_k K(|j - k|) c_k d_k per
+        channel; dd gains the data's own exact term sum_j c_j d_j q_j."""
+        from scipy.linalg import toeplitz
+
+        lo, hi = self.plunge_edges[0], self.plunge_edges[3]
+        j = np.zeros(0, int)
+        if np.isfinite(lo):  # the samples strictly inside the window, where chi > 0
+            j = np.arange(max(0, int(np.floor(lo / dt_s)) + 1),
+                          min(n_samples - 1, int(np.ceil(hi / dt_s)) - 1) + 1)
+        t = j * dt_s
+        self.dt_s, self.sample_t0 = float(dt_s), float(t[0]) if j.size else 0.0
+        self.sample_weight, self.sample_q = np.zeros(0), np.zeros((2, 0))
+        self.lag_kernel = np.zeros(1)
+        if j.size:
+            window = tukey(n_samples, self.taper)[j]
+            self.sample_weight = np.array([plunge_chi(x, self.plunge_edges) for x in t]) * window
+            self.lag_kernel = lag_kernel(noise, dt_s, n_samples, j.size)
+            cd = self.sample_weight * np.array(strain_at(case, inspiral, self.d_l_gpc, t))
+            self.sample_q = cd @ toeplitz(self.lag_kernel)
+            self.dd += float(np.sum(cd * self.sample_q))
+
+    @property
+    def plunge_args(self):
+        """The plunge window as ``likelihood._fast_terms`` takes it: (edges [s], first sample
+        time [s], dt [s], c_j, q_j per channel, K)."""
+        return (self.plunge_edges, self.sample_t0, self.dt_s, self.sample_weight,
+                self.sample_q, self.lag_kernel)
 
     @property
     def kernel_args(self):

@@ -7,7 +7,9 @@ for noise-free data d and the power-law torque template h (Eq. 6) over
 
 * ``FastLikelihood``: <d|h> and <h|h> are envelope integrals (``docs/physics.md`` section 7)
   over Gauss-Legendre nodes in r of the template; the template's t(r) and Phi_phi(r) are
-  quadratures of dt/dr, so no ODE is solved per call.
+  quadratures of dt/dr, so no ODE is solved per call. Around plunging data's end the
+  products are exact lag-kernel sums over the template's samples (``InjectionData``'s plunge
+  window), where the envelope cannot follow abrupt cut-offs.
 * ``ExactLikelihood``: FFT of full-rate residuals at the waveform cadence with the Tukey
   taper, the template integrated by the DOP853 inspiral.
 
@@ -22,7 +24,7 @@ from numba import njit
 
 from .constants import GPC_S, MTSUN_SI, YRSID_SI
 from .fluxes import flux_at_spin
-from .injection import InjectionData, channels, data_node
+from .injection import InjectionData, channels, data_node, plunge_chi
 from .inner_products import (channel_spectra, gauss_legendre, inner_product_fft,
                              spectral_product, tukey_weight)
 from .noise import noise_from_config, psd_value
@@ -122,28 +124,40 @@ def _resample_panel(values, coef, x, lo):
 
 
 @njit(cache=True)
-def _noise_points(ip, t_lo, t_hi, last, het, a1, a2, a3, half, t_top, phi_top, m1_s, m2_over_d,
-                  sky, noise_code, t_obs_yr, p):
+def _template_point(t_s, guess, panel, m1_s, m2_over_d, sky, p):
+    """(x, H_I, H_II, Psi, f_gw [Hz]) of the template at time t_s [s] inside a panel
+    ``panel`` = (a1, a2, a3, half, t_top, phi_top): the Legendre series of its -dt/dr, -dPhi/dr
+    and Omega, its half-width in r and its top's t [M1] and Phi; x solved from ``guess``."""
+    a1, a2, a3, half, t_top, phi_top = panel
+    xx = _time_to_x(a1, half, t_top, t_s / m1_s, guess, p)
+    om, tail = _series_pair(a3, a2, xx, p)
+    e1, e2, doppler, f = envelope_node(t_s, om, m1_s, m2_over_d, sky)
+    return xx, e1, e2, 2.0 * (phi_top + half * tail) + doppler, f
+
+
+@njit(cache=True)
+def _linear_guess(x_prev, t_prev, t_s, t_hi):
+    """x at t_s [s], linear in t from (x_prev, t_prev) to the panel's end (x = -1 at t_hi)."""
+    if t_hi > t_prev:
+        return x_prev - (x_prev + 1.0) * (t_s - t_prev) / (t_hi - t_prev)
+    return x_prev
+
+
+@njit(cache=True)
+def _noise_points(ip, t_lo, t_hi, last, het, panel, m1_s, m2_over_d, sky, noise_code,
+                  t_obs_yr, p):
     """Re sum_p C_p G(T_p) over the heterodyne points T_p in [t_lo, t_hi) [s] of one panel
     ([t_lo, t_hi] for the template's ``last``), from point index ``ip`` on (``heterodyne``
-    module); returns (sum, next index). a1, a2, a3: Legendre series of the panel's -dt/dr,
-    -dPhi/dr and Omega."""
+    module); returns (sum, next index)."""
     t_pts, coef, first_direct = het
     total = 0.0
     x_prev, t_prev = 1.0, t_lo  # the panel starts at x = 1
     while ip < t_pts.size and (t_pts[ip] < t_hi or (last and t_pts[ip] <= t_hi)):
         if t_pts[ip] >= t_lo:
-            tau = t_pts[ip] / m1_s
-            # linear in t from the last point solved (or the panel's start) to the panel's end
-            if t_hi > t_prev:
-                guess = x_prev - (x_prev + 1.0) * (t_pts[ip] - t_prev) / (t_hi - t_prev)
-            else:
-                guess = x_prev
-            xx = _time_to_x(a1, half, t_top, tau, guess, p)
-            x_prev, t_prev = xx, t_pts[ip]
-            om, tail = _series_pair(a3, a2, xx, p)
-            e1, e2, doppler, f = envelope_node(t_pts[ip], om, m1_s, m2_over_d, sky)
-            psi = 2.0 * (phi_top + half * tail) + doppler
+            x_prev, e1, e2, psi, f = _template_point(
+                t_pts[ip], _linear_guess(x_prev, t_prev, t_pts[ip], t_hi), panel, m1_s,
+                m2_over_d, sky, p)
+            t_prev = t_pts[ip]
             g = complex(math.cos(psi), math.sin(psi))
             if ip < first_direct:  # interpolation points take the whitened G; samples the strain
                 g /= math.sqrt(psd_value(observed_frequency(t_pts[ip], f, sky), noise_code,
@@ -154,25 +168,66 @@ def _noise_points(ip, t_lo, t_hi, last, het, a1, a2, a3, half, t_top, phi_top, m
 
 
 @njit(cache=True)
-def _fast_terms(theta, r_stop, layout, flux, quad, noise, data, het):
+def _window_samples(js, t_lo, t_hi, last, plunge, panel, m1_s, m2_over_d, sky, p, out):
+    """The template's strain times c_j at the plunge window's samples t_j in [t_lo, t_hi) [s]
+    of one panel ([t_lo, t_hi] for the template's ``last``), from sample ``js`` on, into
+    ``out`` (2, n); returns the next sample index."""
+    _, t0, dt, weight, _, _ = plunge
+    x_prev, t_prev = 1.0, t_lo
+    while js < weight.size:
+        t_s = t0 + js * dt
+        if not (t_s < t_hi or (last and t_s <= t_hi)):
+            break
+        if t_s >= t_lo:
+            x_prev, e1, e2, psi, _ = _template_point(t_s, _linear_guess(x_prev, t_prev, t_s, t_hi),
+                                                     panel, m1_s, m2_over_d, sky, p)
+            t_prev = t_s
+            g = complex(math.cos(psi), math.sin(psi))
+            out[0, js] = weight[js] * (e1 * g).real
+            out[1, js] = weight[js] * (e2 * g).real
+        js += 1
+    return js
+
+
+@njit(cache=True)
+def _window_products(plunge, ch, n_filled):
+    """(<chi d|chi h>, <chi h|chi h>) exactly, from the template's weighted samples ``ch``
+    (the first n_filled of them nonzero) and the lag kernel K."""
+    _, _, _, _, q, kern = plunge
+    dh = hh = 0.0
+    for j in range(n_filled):
+        dh += ch[0, j] * q[0, j] + ch[1, j] * q[1, j]
+        acc = 0.5 * kern[0] * (ch[0, j] * ch[0, j] + ch[1, j] * ch[1, j])
+        for k in range(j + 1, n_filled):
+            acc += kern[k - j] * (ch[0, j] * ch[0, k] + ch[1, j] * ch[1, k])
+        hh += 2.0 * acc
+    return dh, hh
+
+
+@njit(cache=True)
+def _fast_terms(theta, r_stop, layout, flux, quad, noise, data, het, plunge):
     """(<d|h>, <h|h>, <n|h>) by envelope integration over Gauss nodes in r of the template
-    inspiral; <n|h> = 0 for noise-free data (no heterodyne points).
+    inspiral, and exactly over the plunge window; <n|h> = 0 for noise-free data (no
+    heterodyne points).
 
     Bundles: ``layout`` = (cuts, t_w, taper, bounds): the template's t(r) and Phi(r) are
     quadratures of dt/dr = 1 / (dr/dt) on panels whose edges are ``bounds`` (decreasing radii,
     from the data's inspiral) clipped to (r_stop, r0); a panel that crosses one of ``cuts``
-    (increasing times [s]: the end of the data, the edges of the Tukey taper over [0, t_w],
-    and last T_obs) is split there, so that no integrand has a kink or jump inside a panel;
-    the integrand carries the window squared, as the FFT reference does. ``flux`` =
-    ``FluxModel.args``; ``quad`` = ``gauss_legendre``; ``noise`` = ``NoiseModel.kernel_args``;
-    ``data`` = ``InjectionData.kernel_args``; ``het`` = (T_p [s], C_p, index of the first
-    direct sample) of ``heterodyne.summary_coefficients``. Returns nans outside the
-    template's regime.
+    (increasing times [s]: the end of the data, the edges of the Tukey taper over [0, t_w]
+    and of the plunge window, and last T_obs) is split there, so that no integrand has a kink
+    or jump inside a panel; the integrand carries the window squared, as the FFT reference
+    does, times 1 - chi^2. ``flux`` = ``FluxModel.args``; ``quad`` = ``gauss_legendre``;
+    ``noise`` = ``NoiseModel.kernel_args``; ``data`` = ``InjectionData.kernel_args``; ``het``
+    = (T_p [s], C_p, index of the first direct sample) of
+    ``heterodyne.summary_coefficients``; ``plunge`` = ``InjectionData.plunge_args``: the
+    template's strain at the window's samples enters the lag-kernel sums. Returns nans
+    outside the template's regime.
     """
     cuts, t_w, taper, bounds = layout
     x, w, jmat, coef = quad
     noise_code, t_obs_yr = noise
     d_end = data[7]
+    edges = plunge[0]
     m1_msun, q = math.exp(theta[0]), math.exp(theta[1] - theta[0])
     a, r0, phi0, d_gpc, amp, n_pl = theta[2], theta[3], theta[4], theta[5], theta[10], theta[11]
     sky = sky_frame(math.acos(theta[6]), theta[7], math.acos(theta[8]), theta[9])
@@ -185,10 +240,10 @@ def _fast_terms(theta, r_stop, layout, flux, quad, noise, data, het):
     nq = x.size
     g1, om, g2 = np.empty(nq), np.empty(nq), np.empty(nq)
     work = np.empty(nq + 1)
-    noisy = het[0].size > 0
+    samples = np.zeros((2, plunge[3].size))
     dh, hh, nh = 0.0, 0.0, 0.0
     t_top, phi_top, r_top = 0.0, phi0, r0
-    ib = ip = 0
+    ib = ip = js = 0
     t_start_s = 0.0
     while ib < bounds.size and bounds[ib] >= r0:
         ib += 1
@@ -209,8 +264,11 @@ def _fast_terms(theta, r_stop, layout, flux, quad, noise, data, het):
         phi_nodes = phi_top + half * (jmat @ g2)
         for j in range(nq):
             t_s = t_nodes[j] * m1_s
+            envelope_part = 1.0 - plunge_chi(t_s, edges) ** 2
+            if envelope_part == 0.0:  # inside the window the exact sums take it all
+                continue
             e1, e2, doppler, f = envelope_node(t_s, om[j], m1_s, m2_over_d, sky)
-            wt = half * w[j] * g1[j] * m1_s * tukey_weight(t_s, t_w, taper) ** 2  # dt [s]
+            wt = half * w[j] * g1[j] * m1_s * tukey_weight(t_s, t_w, taper) ** 2 * envelope_part
             hh += wt * (abs(e1) ** 2 + abs(e2) ** 2) / psd_value(f, noise_code, t_obs_yr)
             if t_s < d_end:
                 d1, d2, psi_d, fd = data_node(t_s, data)
@@ -220,15 +278,21 @@ def _fast_terms(theta, r_stop, layout, flux, quad, noise, data, het):
                 dh += wt * cross.real / psd_value(0.5 * (f + fd), noise_code, t_obs_yr)
         t_bot = cuts[icut] / m1_s if split else t_top + half * (w @ g1)
         last = icut == cuts.size - 1 if split else r_bot <= r_stop
-        if noisy:  # panel ends in s: exactly the cut where split (a point may sit on T_obs)
-            t_end_s = cuts[icut] if split else t_bot * m1_s
-            # most panels hold no point: their Legendre series are not needed
-            if ip < het[0].size and (het[0][ip] < t_end_s or last):
-                part, ip = _noise_points(ip, t_start_s, t_end_s, last, het, coef @ g1,
-                                         coef @ g2, coef @ om, half, t_top, phi_top, m1_s,
+        # the panel ends in s: exactly the cut where split (a point may sit on T_obs)
+        t_end_s = cuts[icut] if split else t_bot * m1_s
+        # most panels hold no point or sample: their Legendre series are not needed
+        points = ip < het[0].size and (het[0][ip] < t_end_s or last)
+        window = js < samples.shape[1] and (plunge[1] + js * plunge[2] < t_end_s or last)
+        if points or window:
+            panel = (coef @ g1, coef @ g2, coef @ om, half, t_top, phi_top)
+            if points:
+                part, ip = _noise_points(ip, t_start_s, t_end_s, last, het, panel, m1_s,
                                          m2_over_d, sky, noise_code, t_obs_yr, work)
                 nh += part
-            t_start_s = t_end_s
+            if window:
+                js = _window_samples(js, t_start_s, t_end_s, last, plunge, panel, m1_s,
+                                     m2_over_d, sky, work, samples)
+        t_start_s = t_end_s
         if last:
             break
         if split:
@@ -236,11 +300,15 @@ def _fast_terms(theta, r_stop, layout, flux, quad, noise, data, het):
         else:
             ib += 1
         t_top, phi_top, r_top = t_bot, phi_top + half * (w @ g2), r_bot
+    if js > 0:
+        dh_w, hh_w = _window_products(plunge, samples, js)
+        dh += dh_w
+        hh += hh_w
     return dh, hh, nh
 
 
 @njit(cache=True)
-def _fast_lnl(theta, domain, dd, layout, flux, quad, noise, data, het, offset):
+def _fast_lnl(theta, domain, dd, layout, flux, quad, noise, data, het, plunge, offset):
     """ln L at theta, or -inf outside the domain (``domain`` = (spin_lo, spin_hi,
     stop_offset)) or the torque regime; +inf (counted as a failure, then -inf) where the
     quadrature fails (|s - h|^2 < 0). For noisy data ``het`` holds the heterodyne summary and
@@ -248,7 +316,7 @@ def _fast_lnl(theta, domain, dd, layout, flux, quad, noise, data, het, offset):
     if not domain_ok(theta, domain[0], domain[1], domain[2]):
         return -np.inf
     dh, hh, nh = _fast_terms(theta, r_isco(theta[2]) + domain[2], layout, flux, quad, noise,
-                             data, het)
+                             data, het, plunge)
     if not math.isfinite(dh):
         return -np.inf
     resid = dd - 2.0 * dh + hh
@@ -282,15 +350,16 @@ class FastLikelihood:
             offset = -float(ns) - 0.5 * float(nn) + float(correction)
         self.args = ((float(flux.spin_range[0]), float(flux.spin_range[1]), self.stop_offset),
                      float(data.dd), (data.cuts, float(data.t_w), float(data.taper), data.bounds),
-                     flux.args, self.quad, data.noise.kernel_args, data.kernel_args, het, offset)
+                     flux.args, self.quad, data.noise.kernel_args, data.kernel_args, het,
+                     data.plunge_args, offset)
         self.n_calls = self.n_failed = 0
 
     def terms(self, theta):
         """(<s|s>, <s|h>, <h|h>, <n|h>) at theta (nan where undefined)."""
-        _, dd, layout, flux, quad, noise, data, het, _ = self.args
+        _, dd, layout, flux, quad, noise, data, het, plunge, _ = self.args
         theta = np.asarray(theta, float)
         dh, hh, nh = _fast_terms(theta, r_isco(theta[2]) + self.stop_offset, layout, flux, quad,
-                                 noise, data, het)
+                                 noise, data, het, plunge)
         return dd, dh, hh, nh
 
     def __call__(self, theta):
@@ -388,7 +457,8 @@ class CaseLikelihood:
 
     def _data(self, inspiral, case, d_l_gpc):
         return InjectionData(case, inspiral, d_l_gpc, self.noise, self.wf_cfg["dt_s"],
-                             self.taper)
+                             self.taper, plunge_window_s=self.wf_cfg["plunge_window_s"],
+                             plunge_ramp_s=self.wf_cfg["plunge_ramp_s"])
 
     @property
     def exact(self):

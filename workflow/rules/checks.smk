@@ -14,7 +14,7 @@ rule likelihood_check:
         case=case_params(INSPIRAL_KEYS, SKY_KEYS),
         flux=FLUX,
         trajectory=TOLERANCES,
-        waveform=NOISE,
+        waveform=LIKELIHOOD,
         likelihood=config["likelihood"],
     threads: 1
     resources:

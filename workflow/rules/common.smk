@@ -49,6 +49,9 @@ FLUX = select(config["flux"], ["model", "table"])
 TOLERANCES = select(config["trajectory"], ["rtol", "atol_r", "atol_phi", "stop_offset"])
 TRAJECTORY = select(config["trajectory"], ["rtol", "atol_r", "atol_phi", "stop_offset", "output_dt_s"])
 NOISE = select(config["waveform"], ["noise_curve", "confusion", "taper", "dt_s"])
+# what a likelihood reads: the inner product's, plus the fast ln L's plunge window
+LIKELIHOOD = select(config["waveform"], ["noise_curve", "confusion", "taper", "dt_s",
+                                         "plunge_window_s", "plunge_ramp_s"])
 SAMPLER = select(config["sampler"], ["nlive", "bound", "sample", "dlogz", "seed", "walks", "maxcall"])
 EDGE = config["sampler"]["edge"]
 HETERODYNE = select(config["noise"], ["n_bins", "refine_to_s", "order", "direct_s", "templates",

@@ -17,7 +17,7 @@ rule coverage_injection:
         coverage=select(COVERAGE, ["case", "width_sigma", "seed", "nlive", "maxcall", "n_bins"]),
         flux=FLUX,
         trajectory=TOLERANCES,
-        waveform=NOISE,
+        waveform=LIKELIHOOD,
         heterodyne=COVERAGE_HETERODYNE,
         sampler=SAMPLER,
         edge=EDGE,

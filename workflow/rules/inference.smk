@@ -16,7 +16,7 @@ rule fit:
         case=case_params(INSPIRAL_KEYS, SKY_KEYS),
         flux=FLUX,
         trajectory=TOLERANCES,
-        waveform=NOISE,
+        waveform=LIKELIHOOD,
         exclude=lambda wc: explicit_priors(wc.case),
         reference_prior=config["sampler"]["reference_prior"],
     threads: 1
@@ -46,7 +46,7 @@ rule posterior:
         case=case_params(INSPIRAL_KEYS, SKY_KEYS),
         flux=FLUX,
         trajectory=TOLERANCES,
-        waveform=NOISE,
+        waveform=LIKELIHOOD,
         sampler=SAMPLER,
         edge=EDGE,
         priors=lambda wc: merged_priors(wc.case),
@@ -110,7 +110,7 @@ rule residual:
         case=case_params(INSPIRAL_KEYS, SKY_KEYS),
         flux=FLUX,
         trajectory=TOLERANCES,
-        waveform=NOISE,
+        waveform=LIKELIHOOD,
     threads: 1
     resources:
         runtime=20,

@@ -18,7 +18,7 @@ rule noise_realisation:
         case=case_params(INSPIRAL_KEYS, SKY_KEYS),
         flux=FLUX,
         trajectory=TOLERANCES,
-        waveform=NOISE,
+        waveform=LIKELIHOOD,
         heterodyne=HETERODYNE,
     threads: 1
     resources:
@@ -49,7 +49,7 @@ rule noisy_fit:
         case=case_params(INSPIRAL_KEYS, SKY_KEYS),
         flux=FLUX,
         trajectory=TOLERANCES,
-        waveform=NOISE,
+        waveform=LIKELIHOOD,
         exclude=lambda wc: explicit_priors(wc.case),
         reference_prior=config["sampler"]["reference_prior"],
     threads: 1
@@ -80,7 +80,7 @@ rule noisy_posterior:
         case=case_params(INSPIRAL_KEYS, SKY_KEYS),
         flux=FLUX,
         trajectory=TOLERANCES,
-        waveform=NOISE,
+        waveform=LIKELIHOOD,
         sampler=SAMPLER,
         edge=EDGE,
         priors=lambda wc: merged_priors(wc.case),
@@ -116,7 +116,7 @@ rule noisy_likelihood_check:
         case=case_params(INSPIRAL_KEYS, SKY_KEYS),
         flux=FLUX,
         trajectory=TOLERANCES,
-        waveform=NOISE,
+        waveform=LIKELIHOOD,
         likelihood=NOISY_CHECK,
     threads: 1
     resources:
