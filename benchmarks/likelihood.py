@@ -81,15 +81,20 @@ if {noisy}:
     noisy = case_likelihood(case, inspiral, 2.286, flux, cfg["trajectory"], cfg["waveform"],
                             (amp, n), noisy=terms)
     noisy.fast(theta)
-    times = []
+    # interleaved with the noise-free calls, so that the machine's drifts cancel in the ratio
+    times, free = [], []
     for _ in range({repeat}):
         t0 = time.perf_counter()
         noisy.fast(theta)
-        times.append(time.perf_counter() - t0)
+        t1 = time.perf_counter()
+        like.fast(theta)
+        free.append(time.perf_counter() - t1)
+        times.append(t1 - t0)
     out["noisy_median_us"] = 1e6 * statistics.median(times)
+    out["noise_free_interleaved_median_us"] = 1e6 * statistics.median(free)
     out["noisy_points"] = int(terms["t_points"].size)
     out["noisy_summary"] = {noise_file!r} or "starting bins"
-    out["noisy_over_noise_free"] = out["noisy_median_us"] / out["median_us"]
+    out["noisy_over_noise_free"] = statistics.median(times) / statistics.median(free)
 print(json.dumps(out))
 """
 

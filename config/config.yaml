@@ -89,9 +89,9 @@ likelihood:
 # reference's end, from direct_s before twice the earliest draw's plunge offset to direct_s
 # after twice the latest's, samples are taken one by one. Noise study, 13 noisy-posterior
 # points x 5 seeds against the exact FFT: whole noisy ln L within 0.026 (case 2) and 0.086
-# (case 3) with 61-157 points; case 1 within 0.10-0.23 with 120-123 points, its noise term
-# within 0.06 and the rest the envelope ln L's own plunge error (the 32 fixed quadratic
-# bins before: 1.2-3.5). Posterior draws moved 1.5 times out leave case 3's ridge
+# (case 3) with 125-157 points; case 1 within 0.029-0.062 with 120-127 points (0.10-0.23
+# before waveform.plunge_window_s; the 32 fixed quadratic bins before that: 1.2-3.5).
+# Posterior draws moved 1.5 times out leave case 3's ridge
 # (the noise-free fast ln L itself is off by 20-50 there), hence scale 1. Without templates (the
 # coverage test) the n_bins starting bins are used as they are. `snakemake --cores 2
 # noise_study` analyses study.cases in each of study.seeds and writes results/noise/bias.md:
