@@ -1,9 +1,9 @@
 """Benchmark: the fast ln L of case 1 (4 yr) on one core, this checkout against a baseline
 revision measured side by side in one run, plus the exact FFT ln L for scale and this
-checkout's fast ln L on noisy data against its noise-free one: with the points of the
-workflow's case-1 noise summary (`results/case1/noise1/noise_torque.nc`, bins refined for its
-posterior) if `results/` holds it (timing only: its ln L value is not meaningful on this
-benchmark's data), else with the config's starting bins about this injection.
+checkout's fast ln L on noisy data against its noise-free one, timed interleaved on the same
+data: if `results/` holds them, the workflow's own case-1 data and noise summary
+(`results/case1/noise1/noise_torque.nc`, bins refined for its posterior) at its best fit moved
+as below, else this benchmark's data with the config's starting bins about the injection.
 
 Run: `python benchmarks/likelihood.py [--baseline 74ad8c9] [--repeat 3000]`. The baseline's
 package is extracted with `git archive` into a temporary directory and timed in a subprocess
@@ -73,13 +73,28 @@ if {exact}:
     out["exact_s"] = time.perf_counter() - t0
 if {noisy}:
     from emrigas.heterodyne import noise_dataset, noise_terms, read_noise
-    if {noise_file!r}:  # the workflow's own case-1 summary: the points its sampler pays for
-        terms = read_noise({noise_file!r})
+    if {noise_file!r}:
+        # the workflow's own case-1 data and summary (the points its sampler pays for), the
+        # noise-free ln L on the same data: a summary made for other data puts its points
+        # where this benchmark's templates do not need them
+        import xarray as xr
+        from emrigas.likelihood import case_likelihood_from_files
+        res = root + "/results/case1/"
+        with xr.open_dataset(res + "fit_torque.nc") as fit:
+            wf_theta = fit["theta_best"].values.copy()
+        args = (case, res + "injection/trajectory.nc", res + "distance.nc", cfg["flux"],
+                cfg["trajectory"], cfg["waveform"])
+        like = case_likelihood_from_files(*args)
+        noisy = case_likelihood_from_files(*args, noise={noise_file!r})
+        theta = wf_theta
+        theta[3] += 2e-7
+        theta[11] += 0.01
     else:  # no results/: the starting bins about this injection
         terms = noise_terms(noise_dataset(like, 1, cfg["noise"], {{}},
                                           reference_theta=like.theta_injection))
-    noisy = case_likelihood(case, inspiral, 2.286, flux, cfg["trajectory"], cfg["waveform"],
-                            (amp, n), noisy=terms)
+        noisy = case_likelihood(case, inspiral, 2.286, flux, cfg["trajectory"],
+                                cfg["waveform"], (amp, n), noisy=terms)
+    like.fast(theta)
     noisy.fast(theta)
     # interleaved with the noise-free calls, so that the machine's drifts cancel in the ratio
     times, free = [], []
@@ -92,7 +107,7 @@ if {noisy}:
         times.append(t1 - t0)
     out["noisy_median_us"] = 1e6 * statistics.median(times)
     out["noise_free_interleaved_median_us"] = 1e6 * statistics.median(free)
-    out["noisy_points"] = int(terms["t_points"].size)
+    out["noisy_points"] = int(noisy.noisy["t_points"].size)
     out["noisy_summary"] = {noise_file!r} or "starting bins"
     out["noisy_over_noise_free"] = statistics.median(times) / statistics.median(free)
 print(json.dumps(out))
