@@ -1,13 +1,19 @@
-"""Benchmark: one posterior of a case's model on one core, with the sampler settings of the
-config and with reference settings, side by side (calls, wall time, ln Z, widths).
+"""Benchmark and convergence check: one posterior of a case's model on one core, sampled
+with several (slices, seed) settings in the same box, side by side (calls, wall time, ln Z,
+medians, widths).
 
 Run: `python benchmarks/sampler.py [--case case2_analytic] [--model torque]
-[--reference-slices 15]`. The case's injection, fit and first prior box are computed in
-memory as the workflow's rules compute them (no results/ needed); both runs sample the same
-box with the same seed, one round, no edge test. The reference is dynesty's default number of
-slices for rslice (3 + ndim = 15), the setting of the first whitened-box runs. Prints JSON:
-calls and wall time of each, their ratio, ln Z of each with its error, and the ratio of every
-parameter's posterior sd (config / reference).
+[--runs 8:1 15:1 ...] [--nlive N] [--final-box] [--core 0]`. The case's injection, fit and
+first prior box are computed in memory as the workflow's rules compute them (no results/
+needed); every run samples that box, one round, no edge test, with the config's other sampler
+settings. `--runs` lists slices:seed pairs (default: the config's slices and dynesty's default
+3 + ndim = 15, both with the config's seed); `--nlive` replaces the config's live points;
+`--final-box` samples instead the last box of the workflow's own run
+(`results/<case>/posterior_<model>.nc`). Prints JSON: per run calls, wall time, ln Z with its
+error, and every parameter's weighted median and sd; against the first run, the calls ratio
+and every parameter's sd ratio and median shift (in the first run's sd); over all runs, the
+spread (max - min) of ln Z beside the largest quoted ln Z error. A converged sampler gives
+spreads within the errors whatever the seed and the number of slices.
 """
 
 import argparse
@@ -27,9 +33,16 @@ def main():
     parser = argparse.ArgumentParser(description=__doc__.split("\n")[0])
     parser.add_argument("--case", default="case2_analytic")
     parser.add_argument("--model", default="torque", choices=["torque", "vacuum"])
-    parser.add_argument("--reference-slices", type=int, default=15)
+    parser.add_argument("--runs", nargs="+", metavar="SLICES:SEED",
+                        help="settings to compare (default: the config's slices and 15)")
+    parser.add_argument("--nlive", type=int, help="live points of every run (default: config)")
+    parser.add_argument("--final-box", action="store_true",
+                        help="sample the final box of results/<case>/posterior_<model>.nc instead")
+    parser.add_argument("--core", type=int, default=0, help="the one CPU core to run on")
     args = parser.parse_args()
-    os.sched_setaffinity(0, {0})
+    os.sched_setaffinity(0, {args.core})
+
+    from dynesty.utils import quantile
 
     from emrigas.fisher import fit_model
     from emrigas.injection import injection_from_config
@@ -55,28 +68,59 @@ def main():
                                                           sampler["box_floor"])
     fixed = {10: 0.0, 11: 0.0} if args.model == "vacuum" else {}
     box = initial_box(fit.theta, basis, fit.free, priors, limits, fixed)
+    if args.final_box:
+        box = final_box(box, ROOT / f"results/{args.case}/posterior_{args.model}.nc")
     settings = {k: sampler[k] for k in ("nlive", "bound", "sample", "dlogz", "walks") if k in sampler}
-    runs = {}
-    for label, walks in (("config", settings.get("walks")), ("reference", args.reference_slices)):
-        s = dict(settings, walks=walks) if walks else {k: v for k, v in settings.items()
-                                                       if k != "walks"}
+    if args.nlive:
+        settings["nlive"] = args.nlive
+    seed = sampler.get("seed", 0)
+    pairs = args.runs or [f"{settings.get('walks', 15)}:{seed}", f"15:{seed}"]
+    runs = []
+    for pair in pairs:
+        slices, run_seed = (int(v) for v in pair.split(":"))
         with tempfile.TemporaryDirectory() as tmp:
             t0 = time.perf_counter()
-            res, info = run(Posterior(like.fast, box), s, str(Path(tmp) / "ck.pkl"),
-                            seed=sampler.get("seed", 0))
+            res, info = run(Posterior(like.fast, box), dict(settings, walks=slices),
+                            str(Path(tmp) / "ck.pkl"), seed=run_seed)
             wall = time.perf_counter() - t0
         w = weights_of(res)
         theta = box.theta(res["samples"])[:, box.free]
         sd = np.sqrt(w @ (theta - w @ theta) ** 2)
-        runs[label] = {"slices": walks, "calls": info["n_likelihood_calls"], "wall_s": wall,
-                       "logz": float(res["logz"][-1]), "logzerr": float(res["logzerr"][-1]),
-                       "sd": dict(zip(box.names, sd.tolist()))}
-    c, r = runs["config"], runs["reference"]
+        median = [float(quantile(col, [0.5], weights=w)[0]) for col in theta.T]
+        runs.append({"slices": slices, "seed": run_seed, "nlive": settings["nlive"],
+                     "calls": info["n_likelihood_calls"], "wall_s": wall,
+                     "logz": float(res["logz"][-1]), "logzerr": float(res["logzerr"][-1]),
+                     "median": dict(zip(box.names, median)),
+                     "sd": dict(zip(box.names, sd.tolist()))})
+    first = runs[0]
+    against_first = [
+        {"slices": r["slices"], "seed": r["seed"], "calls_ratio": r["calls"] / first["calls"],
+         "wall_ratio": r["wall_s"] / first["wall_s"], "logz_difference": r["logz"] - first["logz"],
+         "sd_ratio": {k: r["sd"][k] / first["sd"][k] for k in box.names},
+         "median_shift_in_sd": {k: (r["median"][k] - first["median"][k]) / first["sd"][k]
+                                for k in box.names}}
+        for r in runs[1:]]
+    logz = [r["logz"] for r in runs]
     print(json.dumps({"case": args.case, "model": args.model, "fit_s": fit_s, "runs": runs,
-                      "calls_ratio": c["calls"] / r["calls"], "wall_ratio": c["wall_s"] / r["wall_s"],
-                      "logz_difference": c["logz"] - r["logz"],
-                      "logz_combined_error": float(np.hypot(c["logzerr"], r["logzerr"])),
-                      "sd_ratio": {k: c["sd"][k] / r["sd"][k] for k in c["sd"]}}, indent=2))
+                      "against_first": against_first, "logz_spread": max(logz) - min(logz),
+                      "largest_logz_error": max(r["logzerr"] for r in runs)}, indent=2))
+
+
+def final_box(box, path):
+    """``box`` with the centre, basis and bounds of the last round of a workflow posterior."""
+    from dataclasses import replace
+
+    import xarray as xr
+
+    with xr.open_dataset(path) as ds:
+        free = box.free
+        if len(free) != ds.sizes["parameter"]:
+            raise SystemExit(f"{path}: its free parameters differ from this config's box")
+        center, basis = box.center.copy(), box.basis.copy()
+        center[free] = ds["best_fit"].values
+        basis[free] = ds["box_basis"].values
+        return replace(box, center=center, basis=basis, lower=ds["round_lower"].values[-1],
+                       upper=ds["round_upper"].values[-1])
 
 
 if __name__ == "__main__":

@@ -132,7 +132,10 @@ sampler:
   # Measured on case1 vacuum and case2_analytic torque in the whitened boxes (notes of the
   # inference issues): 8 slices per rslice move need 0.55x the calls of dynesty's default
   # 3 + ndim = 15 with ln Z within its error and widths within the seed-to-seed scatter;
-  # 5 slices shift case2_analytic's A, n tails; 'single' bounds save nothing.
+  # 5 slices shift case2_analytic's A, n tails; 'single' bounds save nothing. But that
+  # seed-to-seed scatter is large: no setting measured (8-50 slices, 300 or 1000 live points;
+  # `python benchmarks/sampler.py`, README "Sampler convergence") gives seed-reproducible
+  # widths of A and n, so they are uncertain by tens of percent at any of them.
   nlive: 300
   bound: multi
   sample: rslice
