@@ -378,4 +378,7 @@ def test_noise_study_and_coverage_targets_run(test_dag):
         assert q.shape == (3, 12) and np.all((q >= 0) & (q <= 1))
         assert not np.all((q == 0) | (q == 1))
         assert np.all((pp["ks_pvalue"].values >= 0) & (pp["ks_pvalue"].values <= 1))
+        # the ln L rank of each truth among its posterior's, one per injection
+        v = pp["truth_lnl_quantile"].values
+        assert v.shape == (3,) and np.all((v >= 0) & (v <= 1))
     assert (work / "results/coverage/pp.png").stat().st_size > 10_000

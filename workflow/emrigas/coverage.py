@@ -13,6 +13,16 @@ are calibrated, the quantile of each true value in its marginal posterior,
 is uniform on [0, 1] over injections for every parameter k: the fraction of injections with
 u_ik <= X is X for every credible level X. A Kolmogorov-Smirnov test per parameter and
 Fisher's combination of the 12 p-values quantify it, as in LIGO/LISA P-P tests.
+
+A diagnostic beside them separates the likelihood from the sampler: the prior is uniform in
+the sampled coordinates, so the posterior is L restricted to the box and the truth, a draw
+from it, has an ln L that ranks uniformly among the posterior's,
+
+    v_i = sum_j w_j [ln L_j < ln L(theta_i)].
+
+A wrong likelihood or noise model (a mis-scaled PSD, a biased fast ln L) moves v away from
+uniform; a sampler that settles in a region of the right ln L but misses the truth's leaves v
+uniform while the parameters' u fail.
 """
 
 import numpy as np
@@ -45,6 +55,13 @@ def truth_quantiles(samples, weights, truth):
     """u_k = posterior mass below truth_k for each column k of weighted samples."""
     w = np.asarray(weights, float) / np.sum(weights)
     return np.array([np.sum(w[samples[:, k] < truth[k]]) for k in range(samples.shape[1])])
+
+
+def truth_lnl_quantile(logl, weights, lnl_truth):
+    """v = posterior mass with ln L below ln L(truth) (uniform over injections if the
+    likelihood is the data's; module docstring)."""
+    w = np.asarray(weights, float) / np.sum(weights)
+    return float(np.sum(w[np.asarray(logl) < lnl_truth]))
 
 
 def pp_band(n, x, level=0.9):

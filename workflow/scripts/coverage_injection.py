@@ -8,7 +8,8 @@ import os
 import numpy as np
 import xarray as xr
 
-from emrigas.coverage import draw_injection, truth_quantiles, valid_template
+from emrigas.coverage import (draw_injection, truth_lnl_quantile, truth_quantiles,
+                             valid_template)
 from emrigas.heterodyne import noise_dataset, noise_terms
 from emrigas.io import rule_logging, write_netcdf
 from emrigas.likelihood import case_likelihood, case_likelihood_from_files
@@ -58,13 +59,21 @@ res, box, rounds = sample_with_edge_test(like.fast, box, center, settings, edge,
                                              "checkpoint_every", 60), log=log)
 theta = box.theta(res["samples"])
 u = truth_quantiles(theta, weights_of(res), truth)
+lnl_truth = like.fast(truth)
+v = truth_lnl_quantile(res["logl"], weights_of(res), lnl_truth)
 ds = posterior_dataset(res, box, rounds, truth, center, fisher_sigma, settings, edge,
                        {"case": sm.params.case_name, "injection_index": index,
                         "noise_seed": noise_seed, "snr_optimal": snr,
                         "nn_over_n_dof": noise.attrs["nn_over_n_dof"], "draws": tries}, index)
 ds["truth_quantile"] = ("parameter", u, {"units": "1", "long_name":
                         "posterior mass below the true value (uniform if calibrated)"})
-log.info("quantiles of the truth: %s", dict(zip(PARAMETERS, np.round(u, 3).tolist())))
+ds["truth_lnl"] = ((), lnl_truth, {"units": "1", "long_name": "fast ln L at the true value"})
+ds["truth_lnl_quantile"] = ((), v, {"units": "1", "long_name":
+                            "posterior mass with ln L below the truth's (uniform if the "
+                            "likelihood is the data's)"})
+log.info("quantiles of the truth: %s; ln L(truth) %.3f, %.2f below the best sample, above "
+         "%.3f of the posterior mass", dict(zip(PARAMETERS, np.round(u, 3).tolist())),
+         lnl_truth, np.max(res["logl"]) - lnl_truth, v)
 write_netcdf(ds, sm.output.injection, config={"coverage": cov, "case": base_case,
                                               "sampler": settings, "waveform": sm.params.waveform,
                                               "heterodyne": het},

@@ -14,28 +14,34 @@ from emrigas.plotting import pp_figure, save_figure
 sm = snakemake  # noqa: F821
 log = rule_logging(sm)
 
-quantiles, truths, snr, calls = [], [], [], []
+quantiles, lnl_quantiles, truths, snr, calls = [], [], [], [], []
 for path in sm.input.injections:
     with xr.open_dataset(path) as ds:
         names = list(ds["parameter"].values)
         quantiles.append(ds["truth_quantile"].values)
+        lnl_quantiles.append(float(ds["truth_lnl_quantile"]))
         truths.append(ds["injection"].values)
         snr.append(ds.attrs["snr_optimal"])
         calls.append(int(ds["round_calls"].values.sum()))
-q = np.array(quantiles)
+q, v = np.array(quantiles), np.array(lnl_quantiles)
 p, combined = ks_pvalues(q)
-log.info("%d injections; KS p-values %s; combined (Fisher) %.4f", q.shape[0],
-         dict(zip(names, np.round(p, 3).tolist())), combined)
+p_lnl = float(ks_pvalues(v[:, None])[0][0])
+log.info("%d injections; KS p-values %s; combined (Fisher) %.4f; ln L of the truth "
+         "(diagnostic) %.4f", q.shape[0], dict(zip(names, np.round(p, 3).tolist())), combined,
+         p_lnl)
 ds = xr.Dataset(
     {"truth_quantile": (("injection", "parameter"), q, {"units": "1", "long_name":
                         "posterior mass below the true value"}),
      "truth": (("injection", "parameter"), np.array(truths), {"units": "see parameter_units"}),
      "snr_optimal": ("injection", snr, {"units": "1"}),
      "likelihood_calls": ("injection", calls, {"units": "1"}),
-     "ks_pvalue": ("parameter", p, {"units": "1", "long_name": "KS test against U[0, 1]"})},
+     "ks_pvalue": ("parameter", p, {"units": "1", "long_name": "KS test against U[0, 1]"}),
+     "truth_lnl_quantile": ("injection", v, {"units": "1", "long_name":
+                            "posterior mass with ln L below the truth's (emrigas.coverage)"})},
     coords={"injection": ("injection", np.arange(q.shape[0]), {"units": "1"}),
             "parameter": ("parameter", names, {"units": "1"})},
     attrs={"combined_pvalue": combined, "combination": "Fisher (scipy.stats.combine_pvalues)",
+           "lnl_ks_pvalue": p_lnl,
            "case": sm.params.case_name})
 write_netcdf(ds, sm.output.pp, config={"coverage": dict(sm.params.coverage)},
              inputs={"injections": f"{len(sm.input.injections)} files "
@@ -45,7 +51,11 @@ with open(sm.output.ks, "w", newline="") as fh:
     writer.writerow(["parameter", "ks_pvalue"])
     writer.writerows([[n, f"{v:.4f}"] for n, v in zip(names, p)])
     writer.writerow(["combined (Fisher)", f"{combined:.4f}"])
-fig = pp_figure(q, names, p, combined,
+    writer.writerow(["ln L of the truth (diagnostic, not combined)", f"{p_lnl:.4f}"])
+# the ln L rank drawn as a 13th curve, outside the combined p-value
+fig = pp_figure(np.column_stack([q, v]), names + ["ln L (diagnostic)"], np.append(p, p_lnl),
+                combined,
                 title=f"P-P test of {sm.params.case_name}'s binary, {q.shape[0]} injections "
-                      f"in noise\nKS p-values per parameter; combined (Fisher) p = {combined:.3f}")
+                      f"in noise\nKS p-values per parameter; combined (Fisher) p = {combined:.2g} "
+                      "over the 12 parameters")
 save_figure(fig, sm.output.pdf, sm.output.png)
