@@ -29,17 +29,30 @@ import yaml
 ROOT = Path(__file__).resolve().parents[1]
 
 
+def slices_seed(text):
+    """argparse type of a --runs entry: 'slices:seed', two positive integers."""
+    try:
+        slices, seed = (int(v) for v in text.split(":"))
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"{text!r}: expected slices:seed, e.g. 8:1") from None
+    if slices < 1 or seed < 0:
+        raise argparse.ArgumentTypeError(f"{text!r}: slices >= 1 and seed >= 0")
+    return slices, seed
+
+
 def main():
     parser = argparse.ArgumentParser(description=__doc__.split("\n")[0])
     parser.add_argument("--case", default="case2_analytic")
     parser.add_argument("--model", default="torque", choices=["torque", "vacuum"])
-    parser.add_argument("--runs", nargs="+", metavar="SLICES:SEED",
+    parser.add_argument("--runs", nargs="+", metavar="SLICES:SEED", type=slices_seed,
                         help="settings to compare (default: the config's slices and 15)")
     parser.add_argument("--nlive", type=int, help="live points of every run (default: config)")
     parser.add_argument("--final-box", action="store_true",
                         help="sample the final box of results/<case>/posterior_<model>.nc instead")
     parser.add_argument("--core", type=int, default=0, help="the one CPU core to run on")
     args = parser.parse_args()
+    if args.case not in yaml.safe_load((ROOT / "config/config.yaml").read_text())["cases"]:
+        parser.error(f"--case {args.case}: not a case of config/config.yaml")
     os.sched_setaffinity(0, {args.core})
 
     from dynesty.utils import quantile
@@ -74,10 +87,8 @@ def main():
     if args.nlive:
         settings["nlive"] = args.nlive
     seed = sampler.get("seed", 0)
-    pairs = args.runs or [f"{settings.get('walks', 15)}:{seed}", f"15:{seed}"]
     runs = []
-    for pair in pairs:
-        slices, run_seed = (int(v) for v in pair.split(":"))
+    for slices, run_seed in args.runs or [(settings.get("walks", 15), seed), (15, seed)]:
         with tempfile.TemporaryDirectory() as tmp:
             t0 = time.perf_counter()
             res, info = run(Posterior(like.fast, box), dict(settings, walks=slices),

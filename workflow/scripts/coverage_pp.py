@@ -17,7 +17,7 @@ log = rule_logging(sm)
 quantiles, lnl_quantiles, truths, snr, calls = [], [], [], [], []
 for path in sm.input.injections:
     with xr.open_dataset(path) as ds:
-        names = list(ds["parameter"].values)
+        names = [str(n) for n in ds["parameter"].values]
         quantiles.append(ds["truth_quantile"].values)
         lnl_quantiles.append(float(ds["truth_lnl_quantile"]))
         truths.append(ds["injection"].values)
@@ -49,7 +49,7 @@ write_netcdf(ds, sm.output.pp, config={"coverage": dict(sm.params.coverage)},
 with open(sm.output.ks, "w", newline="") as fh:
     writer = csv.writer(fh)
     writer.writerow(["parameter", "ks_pvalue"])
-    writer.writerows([[n, f"{v:.4f}"] for n, v in zip(names, p)])
+    writer.writerows([[n, f"{pk:.4f}"] for n, pk in zip(names, p)])
     writer.writerow(["combined (Fisher)", f"{combined:.4f}"])
     writer.writerow(["ln L of the truth (diagnostic, not combined)", f"{p_lnl:.4f}"])
 # the ln L rank drawn as a 13th curve, outside the combined p-value
