@@ -23,6 +23,11 @@ likelihood:
   check_radius: 3.0
   seed: 1
 
+# The n-profile check of each torque posterior: short fits for the tests.
+profile:
+  max_evals: 3000
+  scale_draws: 500
+
 # Nested sampling (dynesty) of each (case, model): small and capped for the tests.
 sampler:
   name: dynesty

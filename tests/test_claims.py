@@ -168,3 +168,30 @@ def test_markdown_and_html_carry_every_verdict():
     assert "| claim c | c | residual SNR 0.40 | agree |" in md
     assert "**disagree**" in md and "SURROGATE" in md and "Verdicts: agree 1, disagree 1" in md
     assert html.count("<tr>") == 3 and "class='disagree'" in html
+
+
+def test_a_flagged_n_profile_withholds_the_a_and_n_verdicts():
+    """A case whose n-profile check is flagged gets 'not judged' for every claim on its A or
+    n interval, with the profile's range in the reason; unflagged (or absent) it is judged as
+    before. A judge that skipped the check would give 'agree' here."""
+    post = _posterior(n=(4.1, 3.9, 4.3, 4.0))
+    flagged = {"flagged": True, "q05": 3.9, "q95": 4.3, "within": 2.0, "near_lo": 0.9,
+               "near_hi": 9.4}
+    claims = [{"kind": "torque_expected", "case": "c"}, {"kind": "n_within_2sigma", "case": "c"},
+              {"kind": "torque_zero", "case": "c"},
+              {"kind": "torque_overlay", "case": "c", "other": "d"},
+              {"kind": "similar_size", "case": "d", "other": "c"}]
+    posteriors = {("c", "torque"): post, ("d", "torque"): post}
+    for claim in claims:
+        value, verdict_, reason = judge(claim, Facts(posteriors=posteriors,
+                                                     n_profiles={"c": flagged}))
+        assert verdict_ == "not judged", claim
+        assert "[0.90, 9.40]" in reason and "[3.90, 4.30]" in reason
+        assert judge(claim, Facts(posteriors=posteriors, n_profiles={
+            "c": dict(flagged, flagged=False)}))[1] != "not judged", claim
+    vacuum = {"kind": "vacuum_unbiased", "case": "c"}
+    assert verdict(vacuum, Facts(posteriors=posteriors, n_profiles={"c": flagged})) == "agree"
+    disks = {("c", "constant_mach"): _disk(0.99), ("c", "constant_opacity"): _disk(0.999)}
+    claim = {"kind": "disk_bias", "case": "c"}
+    assert verdict(claim, Facts(disks=disks, n_profiles={"c": flagged})) == "not judged"
+    assert verdict(claim, Facts(disks=disks)) == "agree"

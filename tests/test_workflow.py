@@ -103,6 +103,9 @@ EDGES = {
     ("plot_disk", "paper_index"), ("likelihood_accuracy", "paper_index"),
     ("distances", "paper_index"), ("inference_summary", "paper_index"),
     ("vacuum_plunge", "paper_index"), ("injection_trajectory", "vacuum_plunge"),
+    ("posterior", "n_profile"), ("fit", "n_profile"), ("injection_trajectory", "n_profile"),
+    ("distance", "n_profile"), ("n_profile", "n_profiles"), ("n_profiles", "claims"),
+    ("n_profiles", "paper_index"),
 }
 
 
@@ -139,6 +142,9 @@ def test_test_config_dag_runs_end_to_end(test_dag):
                 assert {"git_commit", "config_json", "library_versions"} <= set(ds.attrs)
     with xr.open_dataset(work / "results/short_powerlaw/posterior_torque.nc") as ds:
         assert list(ds["parameter_units"].values[:2]) == ["ln(Msun)", "ln(Msun)"]
+    with xr.open_dataset(work / "results/short_powerlaw/n_profile.nc") as ds:
+        # the walk reached past its start, and the exact FFT ln L confirms its points
+        assert ds.sizes["n"] >= 3 and ds.attrs["exact_minus_fast_max"] < 0.1
     assert not any((work / "checkpoints").rglob("*.pkl"))
     res = _run(["-n", "--cores", "2"] + TEST_CFG, work, check=True)
     assert "Nothing to be done" in res.stdout + res.stderr
@@ -177,7 +183,7 @@ def _edited_config(work, edit, name="edited.yaml"):
 
 
 AGGREGATES = {"vacuum_plunge", "distances", "inference_summary", "likelihood_accuracy",
-              "plot_torques", "plot_corners", "plot_residuals", "claims", "table1",
+              "n_profiles", "plot_torques", "plot_corners", "plot_residuals", "claims", "table1",
               "paper_index", "all"}
 
 
@@ -207,8 +213,8 @@ def test_edits_rerun_exactly_what_reads_them(test_dag):
                                                           "short_type_II")
             for m in ("torque", "vacuum")} <= jobs
     assert rules == {"posterior", "inference_summary", "residual", "plot_corners",
-                     "plot_residuals", "disk_inversion", "plot_disk", "claims", "paper_index",
-                     "all"}
+                     "plot_residuals", "disk_inversion", "plot_disk", "n_profile", "n_profiles",
+                     "claims", "paper_index", "all"}
 
     def phi0(cfg):
         cfg["cases"]["short_type_II"]["Phi0"] = 1.0
@@ -258,7 +264,7 @@ def test_adding_a_case_adds_all_its_jobs(tmp_path):
     (work / "config/added.yaml").write_text(yaml.safe_dump(cfg))
     jobs = plan(work, "config/added.yaml")
     for rule in ("injection_trajectory", "vacuum_trajectory", "distance", "injection_waveform",
-                 "likelihood_check", "residual"):
+                 "likelihood_check", "residual", "n_profile"):
         assert (rule, "case=short_new") in jobs, rule
     for rule in ("fit", "posterior"):
         for model in ("torque", "vacuum"):

@@ -76,6 +76,27 @@ properties:
       check_radius: {type: number, exclusiveMinimum: 0, maximum: 10, default: 3.0,
                      description: "radius of the check's Fisher ellipse [sigma]"}
       seed: {type: integer, minimum: 0, default: 1, description: "seed of the check's points"}
+  profile:
+    type: object
+    additionalProperties: false
+    description: The n-profile check of each torque posterior (emrigas.ridge, docs/physics.md section 13).
+    default: {}
+    properties:
+      step: {type: number, exclusiveMinimum: 0, maximum: 5, default: 1.0,
+             description: "step in n of the walk along the ridge"}
+      drop: {type: number, exclusiveMinimum: 0, maximum: 100, default: 8.0,
+             description: "the walk ends where the profile ln L falls this far below its maximum"}
+      max_evals: {type: integer, minimum: 100, maximum: 1000000, default: 8000,
+                  description: "ln L evaluations of each of the two Powell passes at each n"}
+      scale_draws: {type: integer, minimum: 50, maximum: 100000, default: 2000,
+                    description: "posterior draws that set the optimiser's first units"}
+      seed: {type: integer, minimum: 0, default: 1, description: "seed of those draws"}
+      within: {type: number, exclusiveMinimum: 0, maximum: 100, default: 2.0,
+               description: "the range reported: profile ln L within this of its maximum"}
+      exact_points: {type: integer, minimum: 1, maximum: 50, default: 3,
+                     description: "profile points checked with the exact FFT ln L"}
+      exact_tolerance: {type: number, exclusiveMinimum: 0, maximum: 10, default: 0.1,
+                        description: "largest |exact - fast ln L| there for a verdict"}
   disk:
     type: object
     additionalProperties: false

@@ -2,7 +2,8 @@
 
 Each claim of ``resources/paper/claims.yaml`` has a ``kind``; ``judge`` returns the
 regenerated value, the verdict (``agree``, ``disagree``, ``not judged``: a posterior that
-still touches its box is never used for a verdict) and the reason, computed from the facts
+still touches its box is never used for a verdict, nor are the A and n of one whose n interval
+the n-profile check flags, nor its disk inversion) and the reason, computed from the facts
 (``Facts``: plain dictionaries read from ``results/`` by ``workflow/scripts/write_claims.py``).
 The criterion of each kind is stated once, in ``CRITERIA``.
 """
@@ -45,6 +46,7 @@ class Facts:
     fits: dict = field(default_factory=dict)  # (case, model) -> {lnL, snr_residual}
     residuals: dict = field(default_factory=dict)  # case -> residual SNR of the torque model
     disks: dict = field(default_factory=dict)  # (case, model) -> disk_{model}.nc attributes
+    n_profiles: dict = field(default_factory=dict)  # case -> n_profile.csv row
 
 
 def _interval(s, level):
@@ -65,6 +67,28 @@ def _posterior(facts, case, model="torque"):
         return None, "not judged", (f"the {model} posterior still touches its box "
                                     f"({post.get('touching', '')}); no verdict is drawn from it")
     return post, None, None
+
+
+def _n_profile_flag(facts, case):
+    """The reason the n-profile check gives against the case's A and n intervals, or None:
+    the likelihood stays near its maximum far outside the sampler's n interval, so neither
+    the A nor the n interval is the likelihood's (A moves with n along the ridge)."""
+    check = facts.n_profiles.get(case)
+    if not (check and check["flagged"]):
+        return None
+    return (f"the sampler's n interval [{check['q05']:.2f}, {check['q95']:.2f}] (90%) is not "
+            f"the likelihood's: fitting the other parameters at fixed n, ln L stays within "
+            f"{check['within']:g} of its maximum over n in [{check['near_lo']:.2f}, "
+            f"{check['near_hi']:.2f}] (results/checks/n_profile.csv)")
+
+
+def _torque_posterior(facts, case):
+    """``_posterior``, and not judged when the n-profile check flags the case."""
+    post, verdict, reason = _posterior(facts, case)
+    flag = _n_profile_flag(facts, case) if post is not None else None
+    if flag:
+        return None, "not judged", flag
+    return post, verdict, reason
 
 
 def judge(claim, facts):
@@ -129,7 +153,7 @@ def _vacuum_unbiased(c, facts, case):
 
 
 def _torque_expected(c, facts, case):
-    post, verdict, reason = _posterior(facts, case)
+    post, verdict, reason = _torque_posterior(facts, case)
     if post is None:
         return "", verdict, reason
     level = c.get("level", 90)
@@ -150,7 +174,7 @@ def _torque_expected(c, facts, case):
 
 
 def _n_within_2sigma(c, facts, case):
-    post, verdict, reason = _posterior(facts, case)
+    post, verdict, reason = _torque_posterior(facts, case)
     if post is None:
         return "", verdict, reason
     s = post["summary"]["n"]
@@ -161,8 +185,8 @@ def _n_within_2sigma(c, facts, case):
 
 
 def _torque_overlay(c, facts, case):
-    a, verdict, reason = _posterior(facts, case)
-    b, verdict_b, reason_b = _posterior(facts, c["other"])
+    a, verdict, reason = _torque_posterior(facts, case)
+    b, verdict_b, reason_b = _torque_posterior(facts, c["other"])
     if a is None or b is None:
         return "", verdict or verdict_b, reason or reason_b
     sa, sb = a["summary"], b["summary"]
@@ -172,8 +196,8 @@ def _torque_overlay(c, facts, case):
 
 
 def _similar_size(c, facts, case):
-    a, verdict, reason = _posterior(facts, case)
-    b, verdict_b, reason_b = _posterior(facts, c["other"])
+    a, verdict, reason = _torque_posterior(facts, case)
+    b, verdict_b, reason_b = _torque_posterior(facts, c["other"])
     if a is None or b is None:
         return "", verdict or verdict_b, reason or reason_b
     ratios = {p: a["sd"][p] / b["sd"][p] for p in ("lnM1", "lnM2", "a", "A", "n")}
@@ -183,7 +207,7 @@ def _similar_size(c, facts, case):
 
 
 def _torque_zero(c, facts, case):
-    post, verdict, reason = _posterior(facts, case)
+    post, verdict, reason = _torque_posterior(facts, case)
     if post is None:
         return "", verdict, reason
     s = post["summary"]["A"]
@@ -221,6 +245,9 @@ def _disk_bias(c, facts, case):
     kappa = facts.disks.get((case, "constant_opacity"))
     if mach is None or kappa is None:
         return "", "not run", "case not in disk.cases"
+    flag = _n_profile_flag(facts, case)
+    if flag:
+        return "", "not judged", flag + "; the disk posterior inverts that A, n posterior"
     lm, lk = mach["truth_credible_level"], kappa["truth_credible_level"]
     # levels within round-off of 1 (the truth outside all posterior mass) cannot be ranked
     tie = min(lm, lk) > 1.0 - LEVEL_RESOLUTION

@@ -50,3 +50,58 @@ rule likelihood_accuracy:
         "../envs/emrigas.yaml"
     script:
         "../scripts/summarize_likelihood.py"
+
+
+# The sampler's n interval against the profile ln L along the (A, n, masses) ridge
+# (emrigas.ridge, docs/physics.md section 13).
+rule n_profile:
+    input:
+        posterior="results/{case}/posterior_torque.nc",
+        fit="results/{case}/fit_torque.nc",
+        trajectory="results/{case}/injection/trajectory.nc",
+        distance="results/{case}/distance.nc",
+        flux_table=flux_table_input,
+        code=code("n_profile.py"),
+    output:
+        profile="results/{case}/n_profile.nc",
+    params:
+        case=case_params(INSPIRAL_KEYS, SKY_KEYS),
+        flux=FLUX,
+        trajectory=TOLERANCES,
+        waveform=LIKELIHOOD,
+        reference_prior=config["sampler"]["reference_prior"],
+        profile=config["profile"],
+    threads: 1
+    resources:
+        runtime=30,
+        mem_mb=6000,
+    log:
+        "logs/n_profile/{case}.log",
+    benchmark:
+        "benchmarks/rules/n_profile/{case}.tsv"
+    conda:
+        "../envs/emrigas.yaml"
+    script:
+        "../scripts/n_profile.py"
+
+
+rule n_profiles:
+    input:
+        profiles=expand("results/{case}/n_profile.nc", case=CASES),
+        code=code("summarize_n_profiles.py"),
+    output:
+        table=report("results/checks/n_profile.csv", caption="../report/checks.rst", category="Checks"),
+    params:
+        cases=CASES,
+    threads: 1
+    resources:
+        runtime=5,
+        mem_mb=500,
+    log:
+        "logs/n_profiles/n_profiles.log",
+    benchmark:
+        "benchmarks/rules/n_profiles/n_profiles.tsv"
+    conda:
+        "../envs/emrigas.yaml"
+    script:
+        "../scripts/summarize_n_profiles.py"

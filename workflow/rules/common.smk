@@ -134,6 +134,7 @@ CHECKS = [
     "results/checks/distances.csv",
     "results/checks/likelihood_accuracy.csv",
     "results/checks/inference.csv",
+    "results/checks/n_profile.csv",
 ]
 
 

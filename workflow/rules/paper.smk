@@ -8,6 +8,7 @@ rule claims:
         distances="results/checks/distances.csv",
         plunge="results/checks/vacuum_plunge.csv",
         inference="results/checks/inference.csv",
+        n_profile="results/checks/n_profile.csv",
         torques=expand("results/torques/{case}.nc", case=TABLE_CASES),
         posteriors=expand("results/{case}/posterior_torque.nc", case=CASES),
         residuals=expand("results/{case}/residual.nc", case=CASES),

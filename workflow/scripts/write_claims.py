@@ -32,6 +32,11 @@ for row in csv.DictReader(open(sm.input.inference)):
     if row["model"] == "torque":
         facts.inference[row["case"]] = {k: float(v) for k, v in row.items()
                                         if k.startswith(("lnB", "log_volume"))}
+for row in csv.DictReader(open(sm.input.n_profile)):
+    facts.n_profiles[row["case"]] = {
+        "flagged": row["flagged"] == "True", "q05": float(row["sampler_n_q05"]),
+        "q95": float(row["sampler_n_q95"]), "within": float(row["within"]),
+        "near_lo": float(row["near_lo"]), "near_hi": float(row["near_hi"])}
 for case, path in zip(sm.params.table_cases, sm.input.torques):
     with xr.open_dataset(path) as ds:
         facts.tables[case] = {k: float(ds.attrs[k]) for k in ("A_expected", "n_fit")}

@@ -1,0 +1,123 @@
+"""The n-profile check (emrigas.ridge): the ridge coordinates against an integrated inspiral,
+and the profile walk against likelihoods whose profile is known in closed form."""
+
+import numpy as np
+import pytest
+
+from emrigas.constants import MTSUN_SI
+from emrigas.ridge import RidgeCoordinates, profile_n
+from emrigas.torques import TorqueModel
+from emrigas.trajectory import drdt, integrate_inspiral
+
+# lnM1, lnM2, a, r0, Phi0, D_L, cos_theta_S, phi_S, cos_theta_K, phi_K, A, n
+BINARIES = [
+    [np.log(1e6), np.log(1e3), 0.9, 15.487, 3.6, 1.4, 0.3, 2.3, 0.6, 1.8, -9e-5, 4.0],
+    [np.log(2.2e6), np.log(220.0), 0.5, 15.10, 1.0, 2.3, -0.2, 0.4, 0.1, 5.0, 2e-5, 6.5],
+    [np.log(2e7), np.log(2e4), 0.1, 12.0, 5.0, 2.1, 0.9, 4.0, -0.5, 3.0, 1e-3, 0.5],
+]
+
+
+@pytest.mark.parametrize("theta", BINARIES)
+def test_ridge_coordinates_invert(teukolsky, theta):
+    """theta(phi(theta)) = theta: a wrong inverse (r0 from Omega0, A from the torque share,
+    q from dOmega/dt) or a coordinate written to the wrong slot fails."""
+    coords = RidgeCoordinates(teukolsky)
+    back = coords.theta(coords.phi(theta))
+    np.testing.assert_allclose(back, theta, rtol=1e-11, atol=1e-15)
+
+
+@pytest.mark.parametrize("theta", BINARIES[:2])
+def test_omega_and_its_rate_are_the_integrated_phase_derivatives(teukolsky, theta):
+    """ln Omega0 and ln dOmega/dt of phi against the first and second time derivatives of
+    Phi_phi(t) of an integrated inspiral (central differences at t0 = 4000 s, the state there
+    as the binary): a unit error (G M1/c^3 to the wrong power), a missing mass ratio or a
+    wrong dOmega/dr shifts them by far more than the 1e-6 allowed."""
+    m1, q, a, r0, amp, n = (np.exp(theta[0]), np.exp(theta[1] - theta[0]), theta[2],
+                            theta[3], theta[10], theta[11])
+    ins = integrate_inspiral(m1, q, a, r0, 0.0, 1e4, teukolsky, TorqueModel.power_law(amp, n),
+                             rtol=1e-13, atol_r=1e-13, atol_phi=1e-11).dense
+    t0, dt = 4000.0, 2000.0
+    r, phase = ins(np.array([t0 - dt, t0, t0 + dt]))
+    omega = (phase[2] - phase[0]) / (2 * dt)
+    rate = (phase[2] - 2 * phase[1] + phase[0]) / dt**2
+    at_t0 = np.array(theta, float)
+    at_t0[3] = r[1]
+    phi = RidgeCoordinates(teukolsky).phi(at_t0)
+    assert phi[3] == pytest.approx(np.log(omega), abs=1e-6)
+    assert phi[1] == pytest.approx(np.log(rate), abs=1e-6)
+
+
+def test_torque_share_is_the_torque_part_of_dr_dt(teukolsky):
+    """f_env against 1 - (dr/dt without the torque) / (dr/dt with it), both from the
+    trajectory's own right-hand side: a share of the torque alone, or of the wrong sign."""
+    theta = BINARIES[0]
+    q, a, r0 = np.exp(theta[1] - theta[0]), theta[2], theta[3]
+    with_torque = drdt(np.array([r0]), a, q, teukolsky, TorqueModel.power_law(theta[10], 4.0))
+    vacuum = drdt(np.array([r0]), a, q, teukolsky, TorqueModel.power_law(0.0, 4.0))
+    share = RidgeCoordinates(teukolsky).phi(theta)[10]
+    assert share == pytest.approx(1.0 - vacuum[0] / with_torque[0], rel=1e-12)
+    assert share < 0  # an outward torque (A < 0) slows the inspiral
+
+
+class Identity:
+    """Ridge coordinates that are theta itself (for likelihoods defined in phi)."""
+
+    def phi(self, theta):
+        return np.array(theta, float)
+
+    def theta(self, phi):
+        return np.array(phi, float)
+
+
+def _gaussian(rng):
+    widths = np.geomspace(1e-4, 1.0, 12)
+    basis = np.linalg.qr(rng.normal(size=(12, 12)))[0]
+    cov = basis @ np.diag(widths**2) @ basis.T
+    cov[11, :11] = cov[:11, 11] = 0.0
+    cov[11, 11] = 0.0
+    # correlate n with the others, then give it the marginal sd 1
+    link = rng.normal(size=11) * widths[:11]
+    full = np.zeros((12, 12))
+    full[:11, :11] = cov[:11, :11] + np.outer(link, link)
+    full[:11, 11] = full[11, :11] = link
+    full[11, 11] = 1.0
+    return full
+
+
+def test_profile_of_a_correlated_gaussian_is_its_n_marginal_exponent():
+    """For a Gaussian, the maximum over the other coordinates at fixed n is
+    -(n - mean)^2 / (2 var_n), var_n the marginal variance, whatever the correlations and
+    widths (here 1e-4 to 1): a walk that fits too loosely, profiles the wrong coordinate or
+    uses the conditional variance fails; it ends by 'drop' above and 'range' below."""
+    rng = np.random.default_rng(3)
+    cov = _gaussian(rng)
+    prec = np.linalg.inv(cov)
+    mean = np.concatenate([rng.normal(size=11), [4.0]])
+    lnl = lambda t: -0.5 * (t - mean) @ prec @ (t - mean)  # noqa: E731
+    start = mean + np.sqrt(np.diag(cov)) * 0.5
+    ridge = profile_n(lnl, Identity(), start, np.diag(np.sqrt(np.diag(cov)[:11])),
+                      (0.5, 20.0), step=1.0, drop=8.0, max_evals=4000)
+    expected = -0.5 * (ridge["n"] - 4.0) ** 2
+    np.testing.assert_allclose(ridge["profile"], expected, atol=1e-3)
+    assert ridge["stops"] == {"upper": "drop", "lower": "range"}
+    assert ridge["n"].max() > 8.0 and ridge["n"].min() < 1.5
+
+
+def test_profile_follows_a_curved_stiff_ridge():
+    """ln L flat along x0 = 0.3 (n - 4)^2 with width 1e-3 across it: the refit at each n
+    keeps the walk on the ridge, so the profile is the n term -(n - 4)^2 / 4.5 everywhere; a
+    walk that only moved n (or refit too loosely) would fall by ~(0.3 dn^2 / 1e-3)^2 / 2,
+    thousands. (The straight-line predictor only saves evaluations here; this does not test
+    it.)"""
+
+    def lnl(t):
+        ridge_offset = (t[0] - 0.3 * (t[11] - 4.0) ** 2) / 1e-3
+        return -0.5 * (ridge_offset**2 + np.sum(t[1:11] ** 2) + (t[11] - 4.0) ** 2 / 2.25)
+
+    start = np.zeros(12)
+    start[11] = 4.0
+    ridge = profile_n(lnl, Identity(), start, np.eye(11), (0.0, 10.0), step=1.0, drop=20.0,
+                      max_evals=4000)
+    np.testing.assert_allclose(ridge["profile"], -(ridge["n"] - 4.0) ** 2 / 4.5, atol=1e-3)
+    assert ridge["stops"] == {"upper": "range", "lower": "range"}
+    assert ridge["n"].min() == pytest.approx(0.0) and ridge["n"].max() == pytest.approx(10.0)
