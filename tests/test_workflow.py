@@ -105,7 +105,8 @@ EDGES = {
     ("vacuum_plunge", "paper_index"), ("injection_trajectory", "vacuum_plunge"),
     ("posterior", "n_profile"), ("fit", "n_profile"), ("injection_trajectory", "n_profile"),
     ("distance", "n_profile"), ("n_profile", "n_profiles"), ("n_profiles", "claims"),
-    ("n_profiles", "paper_index"),
+    ("n_profiles", "paper_index"), ("n_profile", "plot_n_profiles"),
+    ("plot_n_profiles", "paper_index"),
 }
 
 
@@ -183,7 +184,7 @@ def _edited_config(work, edit, name="edited.yaml"):
 
 
 AGGREGATES = {"vacuum_plunge", "distances", "inference_summary", "likelihood_accuracy",
-              "n_profiles", "plot_torques", "plot_corners", "plot_residuals", "claims", "table1",
+              "n_profiles", "plot_n_profiles", "plot_torques", "plot_corners", "plot_residuals", "claims", "table1",
               "paper_index", "all"}
 
 
@@ -214,7 +215,7 @@ def test_edits_rerun_exactly_what_reads_them(test_dag):
             for m in ("torque", "vacuum")} <= jobs
     assert rules == {"posterior", "inference_summary", "residual", "plot_corners",
                      "plot_residuals", "disk_inversion", "plot_disk", "n_profile", "n_profiles",
-                     "claims", "paper_index", "all"}
+                     "plot_n_profiles", "claims", "paper_index", "all"}
 
     def phi0(cfg):
         cfg["cases"]["short_type_II"]["Phi0"] = 1.0
@@ -235,7 +236,7 @@ def test_package_edits_rerun_the_rules_that_run_them(test_dag, tmp_path):
     module.write_text(module.read_text() + "\n# an edit\n")
     rules = {r for r, _ in plan(work)}
     assert rules == {"plot_torques", "plot_corners", "plot_residuals", "plot_disk",
-                     "paper_index", "all"}, rules
+                     "plot_n_profiles", "paper_index", "all"}, rules
     module = work / "workflow/emrigas/waveform.py"
     module.write_text(module.read_text() + "\n# an edit\n")
     rules = {r for r, _ in plan(work)}

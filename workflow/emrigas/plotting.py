@@ -221,3 +221,29 @@ def pp_figure(quantiles, names, pvalues, combined, level=0.9, title=""):
     ax.legend(fontsize=7, ncol=2, loc="upper left")
     fig.tight_layout()
     return fig
+
+
+def n_profile_figure(profiles, names, surrogate=()):
+    """The n-profile check (docs/physics.md section 13): per case the profile ln L of n (an
+    optimiser's lower bound) relative to the best posterior sample, the exact FFT ln L at the
+    checked points, and the sampler's 90% interval and median of n."""
+    fig, axes = plt.subplots(1, len(profiles), figsize=(3.2 * len(profiles), 3.0),
+                             squeeze=False, sharey=True)
+    for ax, ds, name in zip(axes[0], profiles, names):
+        at = ds.attrs
+        ref = at["best_sample_lnl"]
+        ax.axvspan(at["sampler_n_q05"], at["sampler_n_q95"], color="tab:blue", alpha=0.25,
+                   label="sampler 90%")
+        ax.axvline(at["sampler_n_q50"], color="tab:blue", lw=1)
+        ax.plot(ds["n"], ds["profile_lnl"] - ref, "k.-", lw=1, label="profile (fast ln L)")
+        ax.plot(ds["exact_n"], ds["exact_lnl"] - ref, "rx", label="exact FFT ln L")
+        ax.axhline(ds["profile_lnl"].max() - ref - at["within"], color="0.5", ls="--", lw=0.8)
+        ax.set_ylim(-10, 3)
+        ax.set_xlabel("n")
+        flag = "flagged" if at["flagged"] else ("consistent" if at["checked"] else "no verdict")
+        ax.set_title(f"{name}: {flag}" + (" (SURROGATE torque)" if name in surrogate else ""),
+                     fontsize=8, color="darkred" if name in surrogate else "k")
+    axes[0, 0].set_ylabel("ln L - ln L(best sample)")
+    axes[0, 0].legend(fontsize=6, loc="lower left")
+    fig.tight_layout()
+    return fig

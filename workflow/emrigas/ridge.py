@@ -134,7 +134,8 @@ def curvature_scale(lnl, coords, phi, scale, h=0.05):
 def profile_n(lnl, coords, start, scale, n_range, step=0.5, drop=8.0, jump=3.0,
               max_evals=20000, h=0.05):
     """The profile of ln L over n, walking from ``start`` (theta, e.g. the best sample) in
-    steps of ``step`` both ways within ``n_range`` until it falls ``drop`` below its maximum.
+    steps of ``step`` both ways within ``n_range`` (the last step ends on its end) until it
+    falls ``drop`` below its maximum.
     ``scale`` (11 x 11) gives first units of the non-n phi coordinates (e.g. the Cholesky
     factor of their posterior covariance); the walk uses the units in which the Hessian at the
     start is the identity. Each step starts from the straight-line extrapolation of the last
@@ -143,9 +144,8 @@ def profile_n(lnl, coords, start, scale, n_range, step=0.5, drop=8.0, jump=3.0,
     likely lost the ridge than the ridge ended.
 
     Returns a dict over the points, sorted in n: ``n``, ``profile`` (ln L), ``theta``
-    (k x 12), ``scale`` (the walk's units) and ``stops``: why each side ended ('range': the end of n_range,
-    'drop': the profile fell by drop, 'lost': the fit lost the ridge; beyond it the profile is
-    unknown)."""
+    (k x 12) and ``stops``: why each side ended ('range': at the end of n_range, 'drop': the
+    profile fell by drop, 'lost': the fit lost the ridge; beyond it the profile is unknown)."""
     reference = lnl(start)
     p_best, top = powell_fit(lnl, coords, coords.phi(start), scale, reference, max_evals)
     scale = curvature_scale(lnl, coords, p_best, scale, h)
@@ -155,11 +155,14 @@ def profile_n(lnl, coords, start, scale, n_range, step=0.5, drop=8.0, jump=3.0,
         prev, before = points[0], None
         while side not in stops:
             length = step
+            end = n_range[1] if sign > 0 else n_range[0]
+            if prev[0][N] == end:
+                stops[side] = "range"
+                break
             for _ in range(4):
                 n = prev[0][N] + sign * length
-                if not n_range[0] <= n <= n_range[1]:
-                    stops[side] = "range"
-                    break
+                if (n - end) * sign > 0:  # the last step ends on the range's end
+                    n = end
                 guess = prev[0].copy()
                 if before is not None:
                     guess += (prev[0] - before[0]) * (n - prev[0][N]) / (prev[0][N] - before[0][N])
@@ -173,7 +176,6 @@ def profile_n(lnl, coords, start, scale, n_range, step=0.5, drop=8.0, jump=3.0,
                 length /= 2
             else:
                 stops[side] = "lost"  # even an eighth of a step fell by more than jump
-            if side in stops:
                 break
             before, prev = prev, (p, v)
             points.append(prev)
@@ -183,5 +185,4 @@ def profile_n(lnl, coords, start, scale, n_range, step=0.5, drop=8.0, jump=3.0,
     points.sort(key=lambda x: x[0][N])
     return {"n": np.array([p[N] for p, _ in points]),
             "profile": np.array([v for _, v in points]),
-            "theta": np.array([coords.theta(p) for p, _ in points]),
-            "scale": scale, "stops": stops}
+            "theta": np.array([coords.theta(p) for p, _ in points]), "stops": stops}

@@ -105,3 +105,27 @@ rule n_profiles:
         "../envs/emrigas.yaml"
     script:
         "../scripts/summarize_n_profiles.py"
+
+
+rule plot_n_profiles:
+    input:
+        profiles=expand("results/{case}/n_profile.nc", case=CASES),
+        code=code("plot_n_profiles.py"),
+    output:
+        pdf="results/checks/n_profile.pdf",
+        png=report("results/checks/n_profile.png", caption="../report/n_profile.rst", category="Checks"),
+    params:
+        cases=CASES,
+        surrogate=SURROGATE_CASES,
+    threads: 1
+    resources:
+        runtime=5,
+        mem_mb=2000,
+    log:
+        "logs/plot_n_profiles/plot_n_profiles.log",
+    benchmark:
+        "benchmarks/rules/plot_n_profiles/plot_n_profiles.tsv"
+    conda:
+        "../envs/emrigas.yaml"
+    script:
+        "../scripts/plot_n_profiles.py"

@@ -135,6 +135,7 @@ CHECKS = [
     "results/checks/likelihood_accuracy.csv",
     "results/checks/inference.csv",
     "results/checks/n_profile.csv",
+    "results/checks/n_profile.png",
 ]
 
 
