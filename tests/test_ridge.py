@@ -72,13 +72,11 @@ class Identity:
 def _gaussian(rng):
     widths = np.geomspace(1e-4, 1.0, 12)
     basis = np.linalg.qr(rng.normal(size=(12, 12)))[0]
-    cov = basis @ np.diag(widths**2) @ basis.T
-    cov[11, :11] = cov[:11, 11] = 0.0
-    cov[11, 11] = 0.0
-    # correlate n with the others, then give it the marginal sd 1
+    cov = (basis @ np.diag(widths**2) @ basis.T)[:11, :11]
+    # n correlated with the others, marginal sd 1 (Schur complement cov: positive definite)
     link = rng.normal(size=11) * widths[:11]
     full = np.zeros((12, 12))
-    full[:11, :11] = cov[:11, :11] + np.outer(link, link)
+    full[:11, :11] = cov + np.outer(link, link)
     full[:11, 11] = full[11, :11] = link
     full[11, 11] = 1.0
     return full
