@@ -200,6 +200,7 @@ def test_interpolation_variance_is_that_of_the_residual(case2):  # noqa: F811
     from emrigas.heterodyne import _sky, _whitened
 
     from emrigas.heterodyne import bin_edges
+    from emrigas.injection import OMEGA, PHI
 
     ref = case2.fast.data
     edges = np.linspace(0.0, ref.t_end_s, 9)
@@ -207,7 +208,9 @@ def test_interpolation_variance_is_that_of_the_residual(case2):  # noqa: F811
     for order, psi_rate, bins in ((2, 4.0 * np.pi / edges[1], edges),
                                   (4, 0.1 / ref.t_end_s, bin_edges(ref, 32, 600.0))):
         ramp = copy.copy(ref)  # Psi = 2 Phi_phi + ...
-        ramp.phi, ramp.omega = ref.phi + 0.5 * psi_rate * ref.grid, ref.omega + 0.5 * psi_rate
+        ramp.table = ref.table.copy()
+        ramp.table[:, PHI] += 0.5 * psi_rate * ref.grid
+        ramp.table[:, OMEGA] += 0.5 * psi_rate
         out.append(interpolation_variance(bins, order, ref, [ramp], case2.noise).sum())
     t = np.linspace(0.0, ref.t_end_s, 2_000_001)
     power = np.sum(np.abs(_whitened(t, ref.kernel_args, _sky(ref), *case2.noise.kernel_args,

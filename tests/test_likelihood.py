@@ -194,6 +194,39 @@ def test_time_to_x_inverts_the_panel_series_and_survives_a_zero_length_panel():
     # int_x^1 (2 + 0.5 y) dy = 2 (1 - x) + 0.25 (1 - x^2)
     x_true = -0.3
     tau = t_top + half * (2 * (1 - x_true) + 0.25 * (1 - x_true**2))
-    assert _time_to_x(a, half, t_top, tau, 0.9, p) == pytest.approx(x_true, abs=1e-11)
+    assert _time_to_x(a, half, t_top, tau, 0.9, p) == pytest.approx(x_true, abs=1e-12)
     x0 = _time_to_x(a, 0.0, t_top, t_top, 0.5, p)
     assert -1.0 <= x0 <= 1.0
+
+
+def test_panel_bottom_skips_only_slivers():
+    """The panel edges from the data: an edge within 1e-3 of a panel width of the template's
+    top or of its end is skipped (a sliver panel costs as much as a full one), every other edge
+    is kept in order. An off-by-one in the returned index repeats or drops a panel, an
+    inverted test keeps the slivers."""
+    from emrigas.likelihood import _panel_bottom
+
+    bounds = np.array([10.0, 8.0, 6.0, 4.0])
+    assert _panel_bottom(bounds, 0, 10.5, 3.0) == (10.0, 1)
+    assert _panel_bottom(bounds, 0, 10.0 + 1e-6, 3.0) == (8.0, 2)  # sliver at the top
+    assert _panel_bottom(bounds, 1, 9.0, 3.0) == (8.0, 2)
+    assert _panel_bottom(bounds, 3, 4.5, 4.0 - 1e-6) == (4.0 - 1e-6, 4)  # sliver at the end
+    assert _panel_bottom(bounds, 3, 4.5, 3.9) == (4.0, 4)
+    assert _panel_bottom(bounds, 4, 3.5, 3.0) == (3.0, 4)
+
+
+def test_likelihood_is_continuous_where_r0_crosses_the_first_edge(case2):
+    """The data's first panel edge is the injection's r0: a template starting 1e-9 M1 above it
+    has a sliver first panel (skipped), one 1e-9 below has none. ln L there is within 1e-4 of
+    0 on both sides (the data are noise-free). A sliver rule that ends the template at the
+    skipped edge (returns r_stop) gives ln L = -702 above it (mutant run); which edges are
+    skipped is the unit test's above."""
+    theta = case2.theta_injection.copy()
+    assert case2.fast.data.bounds[0] == pytest.approx(theta[3], abs=1e-12)
+    values = []
+    for step in (1e-9, -1e-9):
+        moved = theta.copy()
+        moved[3] += step
+        values.append(case2.fast(moved))
+    assert values[0] == pytest.approx(0.0, abs=1e-4)
+    assert values[1] == pytest.approx(0.0, abs=1e-4)

@@ -93,7 +93,7 @@ def spin_coordinate(a):
     return (1.0 - a) ** (1.0 / 6.0)
 
 
-@njit(cache=True)
+@njit(cache=True, error_model="numpy")
 def _interval(breaks, x):
     """i with breaks[i] <= x < breaks[i + 1] (clamped to the first and last interval), by
     bisection (a third of numpy's searchsorted's cost in numba for ~25 breaks)."""
@@ -122,8 +122,10 @@ def flux_at_spin(a, kind, ub, xb, pp, r_max):
     n_x, deg = pp.shape[1], pp.shape[2]
     cx = np.zeros((n_x, deg))
     w = 1.0
-    for m in range(deg):
-        cx += w * pp[iu, :, m, :]
+    for m in range(deg):  # loops, not array expressions: no temporaries (once per ln L call)
+        for i in range(n_x):
+            for k in range(deg):
+                cx[i, k] += w * pp[iu, i, m, k]
         w *= uu
     last = 0.0
     for n in range(deg):
@@ -134,7 +136,7 @@ def flux_at_spin(a, kind, ub, xb, pp, r_max):
     return cx, pre
 
 
-@njit(cache=True)
+@njit(cache=True, error_model="numpy")
 def edot_and_omega(a, r, kind, xb, cx, r_max, pre):
     """(total flux Edot_inf + Edot_hor per unit (M2/M1)^2, Omega [1/M1]) at radius r from a
     ``flux_at_spin`` slice, sharing one square root (the inspiral's hot path).

@@ -162,7 +162,7 @@ def _whitened(ts, data, sky, noise_code, t_obs_yr, carrier_only):
     past the data's end."""
     out = np.zeros((2, ts.size), np.complex128)
     for i in range(ts.size):
-        if ts[i] > data[7]:
+        if ts[i] > data[1]:
             continue
         e1, e2, _, _ = data_node(ts[i], data)
         g = _carrier(ts[i], data, sky, noise_code, t_obs_yr)[0]

@@ -99,7 +99,7 @@ def panel_times(t_end_s, m1_s, panel_s, n_refine_m=20.0, ratio=2.0):
     return np.unique(np.clip(edges, 0.0, t_end_s))
 
 
-@njit(cache=True)
+@njit(cache=True, error_model="numpy")
 def locate(grid_t, t, t_end):
     """(j, s, h): t lies in [t_j, t_j+1] of the grid t_j = t_end (1 - (1 - j/N)^2), at the
     fraction s of its length h."""
@@ -114,7 +114,7 @@ def locate(grid_t, t, t_end):
     return j, (t - grid_t[j]) / h, h
 
 
-@njit(cache=True)
+@njit(cache=True, error_model="numpy")
 def hermite(y, dy, j, s, h):
     """Cubic Hermite interpolation of y (slopes dy) at fraction s of grid interval j."""
     s2, s3 = s * s, s * s * s
@@ -122,17 +122,34 @@ def hermite(y, dy, j, s, h):
             + (3 * s2 - 2 * s3) * y[j + 1] + (s3 - s2) * h * dy[j + 1])
 
 
-@njit(cache=True)
+# columns of ``InjectionData.table``: one row per grid time, so that a node's interpolation
+# reads two adjacent rows (a few cache lines) instead of two entries of each of seven arrays
+T, PHI, OMEGA, E1_RE, E1_IM, E2_RE, E2_IM, DOPPLER, F_GW = range(9)
+
+
+@njit(cache=True, error_model="numpy")
 def data_node(t, data):
     """Envelopes, phase 2 Phi + Phi_D and f_gw [Hz] of the data at time t [s]: Phi_phi by
-    cubic Hermite (slope Omega), the slowly varying rest linearly."""
-    dgrid, dphi, domega, denv1, denv2, ddop, dfreq, d_end = data
-    j, s, h = locate(dgrid, t, d_end)
-    phi = hermite(dphi, domega, j, s, h)
-    e1 = denv1[j] + s * (denv1[j + 1] - denv1[j])
-    e2 = denv2[j] + s * (denv2[j + 1] - denv2[j])
-    dop = ddop[j] + s * (ddop[j + 1] - ddop[j])
-    return e1, e2, 2.0 * phi + dop, dfreq[j] + s * (dfreq[j + 1] - dfreq[j])
+    cubic Hermite (slope Omega), the slowly varying rest linearly. ``data`` =
+    ``InjectionData.kernel_args``: (table, t_end [s]) on the grid t_j = t_end (1 - (1 - j/N)^2)."""
+    table, t_end = data
+    n = table.shape[0] - 1
+    j = int(n * (1.0 - math.sqrt(max(0.0, 1.0 - t / t_end))))
+    j = min(max(j, 0), n - 1)
+    while j > 0 and table[j, T] > t:
+        j -= 1
+    while j < n - 1 and table[j + 1, T] < t:
+        j += 1
+    lo, hi = table[j], table[j + 1]
+    h = hi[T] - lo[T]
+    s = (t - lo[T]) / h
+    s2, s3 = s * s, s * s * s
+    phi = ((2 * s3 - 3 * s2 + 1) * lo[PHI] + (s3 - 2 * s2 + s) * h * lo[OMEGA]
+           + (3 * s2 - 2 * s3) * hi[PHI] + (s3 - s2) * h * hi[OMEGA])
+    e1 = complex(lo[E1_RE] + s * (hi[E1_RE] - lo[E1_RE]), lo[E1_IM] + s * (hi[E1_IM] - lo[E1_IM]))
+    e2 = complex(lo[E2_RE] + s * (hi[E2_RE] - lo[E2_RE]), lo[E2_IM] + s * (hi[E2_IM] - lo[E2_IM]))
+    dop = lo[DOPPLER] + s * (hi[DOPPLER] - lo[DOPPLER])
+    return e1, e2, 2.0 * phi + dop, lo[F_GW] + s * (hi[F_GW] - lo[F_GW])
 
 
 @njit(cache=True)
@@ -161,7 +178,7 @@ def data_power(t_nodes, w_nodes, t_w, taper, edges, data, noise_code, t_obs_yr):
     return total
 
 
-@njit(cache=True)
+@njit(cache=True, error_model="numpy")
 def plunge_chi(t, edges):
     """The plunge window chi(t) [0..1] at time t [s]: 0 before edges[0] and after edges[3],
     sin^2 ramps up to edges[1] and down from edges[2], 1 between (no window: edges inf)."""
@@ -230,10 +247,12 @@ class InjectionData:
         rdot, omega = inspiral.rates(grid)
         if not (np.all(np.isfinite(r)) and np.all(np.isfinite(rdot))):
             raise RuntimeError("the stored inspiral does not cover the data grid")
-        self.grid, self.r, self.phi, self.rdot, self.omega = grid, r, phi, rdot, omega
+        self.r, self.rdot = r, rdot
         angles = np.array([case["theta_S"], case["phi_S"], case["theta_K"], case["phi_K"]])
-        self.env1, self.env2, self.doppler, self.f_gw = envelope_grid(
+        env1, env2, doppler, f_gw = envelope_grid(
             grid, r, float(a), m1_s, m1 * q * MTSUN_SI / (self.d_l_gpc * GPC_S), angles)
+        self.table = np.column_stack([grid, phi, omega, env1.real, env1.imag, env2.real,
+                                      env2.imag, doppler, f_gw])
         # the Tukey window of the FFT reference spans its samples 0, dt, ..., (n - 1) dt
         self.taper = float(taper)
         n_samples = time_grid(case, dt_s).size
@@ -290,6 +309,17 @@ class InjectionData:
             self.sample_q = cd @ toeplitz(self.lag_kernel)
             self.dd += float(np.sum(cd * self.sample_q))
 
+    # the table's columns by name (views; assign to ``table`` to change the data)
+    grid = property(lambda self: self.table[:, T], doc="grid times [s]")
+    phi = property(lambda self: self.table[:, PHI], doc="Phi_phi [rad] on the grid")
+    omega = property(lambda self: self.table[:, OMEGA], doc="dPhi_phi/dt [rad/s] on the grid")
+    env1 = property(lambda self: self.table[:, E1_RE] + 1j * self.table[:, E1_IM],
+                    doc="complex envelope H_I on the grid")
+    env2 = property(lambda self: self.table[:, E2_RE] + 1j * self.table[:, E2_IM],
+                    doc="complex envelope H_II on the grid")
+    doppler = property(lambda self: self.table[:, DOPPLER], doc="Doppler phase [rad]")
+    f_gw = property(lambda self: self.table[:, F_GW], doc="f_gw [Hz] on the grid")
+
     @property
     def plunge_args(self):
         """The plunge window as ``likelihood._fast_terms`` takes it: (edges [s], first sample
@@ -299,9 +329,9 @@ class InjectionData:
 
     @property
     def kernel_args(self):
-        """The data as the numba kernels take them (one tuple)."""
-        return (self.grid, self.phi, self.omega, self.env1, self.env2, self.doppler, self.f_gw,
-                self.t_end_s)
+        """The data as the numba kernels take them: (``table`` [columns ``T`` .. ``F_GW``],
+        t_end [s]), as ``data_node`` reads them."""
+        return self.table, self.t_end_s
 
 
 def injection_from_config(config, name, root="."):

@@ -21,7 +21,7 @@ def tukey(n, alpha):
     return _tukey(n, alpha)
 
 
-@njit(cache=True)
+@njit(cache=True, error_model="numpy")
 def tukey_weight(t, t_w, alpha):
     """Value at time t [s] of the Tukey window over [0, t_w] with taper fraction alpha (the
     continuous form of ``tukey``; 0 outside [0, t_w])."""

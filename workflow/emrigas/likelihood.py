@@ -15,6 +15,11 @@ for noise-free data d and the power-law torque template h (Eq. 6) over
 
 Outside the template's domain (``parameters.in_domain``) or where the torque exceeds
 ``parameters.MAX_TORQUE_RATIO`` times the GW torque, ln L = -inf.
+
+The kernels on the fast ln L's path (here and the node functions they call in ``fluxes``,
+``torques``, ``orbits``, ``waveform``, ``injection``, ``noise``, ``inner_products``) are
+compiled with numba's ``error_model="numpy"``: a division by zero gives inf or nan, which the
+callers test, instead of a check on every division that raises.
 """
 
 import math
@@ -35,7 +40,7 @@ from .trajectory import integrate_inspiral, tolerances, torques_at
 from .waveform import envelope_node, observed_frequency, sky_frame
 
 
-@njit(cache=True)
+@njit(cache=True, error_model="numpy")
 def _panel_nodes(r_top, r_bot, x, a, q, flux, cx, pre, tp, tb, tc, g1, om):
     """Fill g1 with -dt/dr [M1/M1] and om with Omega [1/M1] at the panel's Gauss nodes in r;
     False where the template is outside its regime: |Ldot_env| > MAX_TORQUE_RATIO |Ldot_GW|
@@ -58,7 +63,7 @@ _M = np.arange(64.0)
 _REC_A, _REC_B, _TAIL = (2 * _M + 1) / (_M + 1), _M / (_M + 1), 1.0 / (2 * _M + 1)
 
 
-@njit(cache=True)
+@njit(cache=True, error_model="numpy")
 def _series_pair(a, b, xx, p):
     """(sum a_m P_m(xx), int_xx^1 sum b_m P_m) of two Legendre series with one recurrence;
     p: work array."""
@@ -73,17 +78,20 @@ def _series_pair(a, b, xx, p):
     return value, tail
 
 
-@njit(cache=True)
+@njit(cache=True, error_model="numpy")
 def _series(a, xx, p):
     """(sum a_m P_m(xx), int_xx^1 sum a_m P_m) of a Legendre series; p: work array."""
     return _series_pair(a, a, xx, p)
 
 
-@njit(cache=True)
+@njit(cache=True, error_model="numpy")
 def _time_to_x(a, half, t_top, tau, xx, p):
     """x in [-1, 1] where t(x) = t_top + half int_x^1 p = tau, for the Legendre series ``a``
     of a panel's -dt/dr, by bracketed Newton iteration from ``xx``, to |dx| < 1e-12 (the
-    round-off of t ~ 1e7 M1 limits x to ~1e-14; 1e-12 is 1e-6 s of a 0.1-yr panel)."""
+    round-off of t ~ 1e7 M1 limits x to ~1e-14; 1e-12 is 1e-6 s of a 0.1-yr panel): Newton
+    converges quadratically: after a step s the error left is about |p'/(2p)| s^2, below
+    1e-12 for s < 1e-7 unless -dt/dr changes by a factor e within 0.005 in x, so the step
+    that would only confirm it is not taken."""
     lo, hi = -1.0, 1.0
     for _ in range(50):
         slope, tail = _series(a, xx, p)
@@ -96,13 +104,13 @@ def _time_to_x(a, half, t_top, tau, xx, p):
             xx = 0.5 * (lo + hi)
             continue
         step = resid / (half * slope)
-        if abs(step) < 1e-12:  # before the bracket test: a zero residual is no reason to bisect
+        if abs(step) < 1e-7:  # before the bracket test: a zero residual is no reason to bisect
             return xx + step
         xx = xx + step if lo < xx + step < hi else 0.5 * (lo + hi)
     return xx
 
 
-@njit(cache=True)
+@njit(cache=True, error_model="numpy")
 def _resample_panel(values, coef, x, lo):
     """A panel's node values re-sampled at the Gauss nodes of its part [lo, 1] (in its own
     coordinate), through the Legendre series of its interpolant: the values of a smooth
@@ -123,7 +131,7 @@ def _resample_panel(values, coef, x, lo):
     return out
 
 
-@njit(cache=True)
+@njit(cache=True, error_model="numpy")
 def _template_point(t_s, guess, panel, m1_s, m2_over_d, sky, p):
     """(x, H_I, H_II, Psi, f_gw [Hz]) of the template at time t_s [s] inside a panel
     ``panel`` = (a1, a2, a3, half, t_top, phi_top): the Legendre series of its -dt/dr, -dPhi/dr
@@ -135,7 +143,7 @@ def _template_point(t_s, guess, panel, m1_s, m2_over_d, sky, p):
     return xx, e1, e2, 2.0 * (phi_top + half * tail) + doppler, f
 
 
-@njit(cache=True)
+@njit(cache=True, error_model="numpy")
 def _linear_guess(x_prev, t_prev, t_s, t_hi):
     """x at t_s [s], linear in t from (x_prev, t_prev) to the panel's end (x = -1 at t_hi)."""
     if t_hi > t_prev:
@@ -143,7 +151,7 @@ def _linear_guess(x_prev, t_prev, t_s, t_hi):
     return x_prev
 
 
-@njit(cache=True)
+@njit(cache=True, error_model="numpy")
 def _noise_points(ip, t_lo, t_hi, last, het, panel, m1_s, m2_over_d, sky, noise_code,
                   t_obs_yr, p):
     """Re sum_p C_p G(T_p) over the heterodyne points T_p in [t_lo, t_hi) [s] of one panel
@@ -167,7 +175,7 @@ def _noise_points(ip, t_lo, t_hi, last, het, panel, m1_s, m2_over_d, sky, noise_
     return total, ip
 
 
-@njit(cache=True)
+@njit(cache=True, error_model="numpy")
 def _window_samples(js, t_lo, t_hi, last, plunge, panel, m1_s, m2_over_d, sky, p, out):
     """The template's strain times c_j at the plunge window's samples t_j in [t_lo, t_hi) [s]
     of one panel ([t_lo, t_hi] for the template's ``last``), from sample ``js`` on, into
@@ -189,7 +197,7 @@ def _window_samples(js, t_lo, t_hi, last, plunge, panel, m1_s, m2_over_d, sky, p
     return js
 
 
-@njit(cache=True)
+@njit(cache=True, error_model="numpy")
 def _window_products(plunge, ch, n_filled):
     """(<chi d|chi h>, <chi h|chi h>) exactly, from the template's weighted samples ``ch``
     (the first n_filled of them nonzero) and the lag kernel K."""
@@ -204,7 +212,47 @@ def _window_products(plunge, ch, n_filled):
     return dh, hh
 
 
-@njit(cache=True)
+@njit(cache=True, error_model="numpy")
+def _panel_integrals(jmat, w, g1, om, g2, t_part, phi_part):
+    """Fill g2 = g1 Omega and the cumulative integrals from the panel's top, t_part = J g1 and
+    phi_part = J g2 (per unit half-width); returns the whole panel's (w . g1, w . g2). Loops,
+    not ``@``: at 12 nodes the BLAS calls and their temporaries cost more than the sums."""
+    nq = w.size
+    for k in range(nq):
+        g2[k] = g1[k] * om[k]
+    total1 = total2 = 0.0
+    for j in range(nq):
+        acc1 = acc2 = 0.0
+        for k in range(nq):
+            acc1 += jmat[j, k] * g1[k]
+            acc2 += jmat[j, k] * g2[k]
+        t_part[j], phi_part[j] = acc1, acc2
+        total1 += w[j] * g1[j]
+        total2 += w[j] * g2[j]
+    return total1, total2
+
+
+# a refinement edge this close (relative to the neighbouring panel) to the template's top or
+# end would make a sliver panel, which costs as many torque and node evaluations as a full one
+_SLIVER = 1e-3
+
+
+@njit(cache=True, error_model="numpy")
+def _panel_bottom(bounds, ib, r_top, r_stop):
+    """(r_bot, index of the next edge) of the panel from r_top: the first of ``bounds`` (from
+    ``ib`` on) above r_stop, or r_stop; edges within ``_SLIVER`` of a panel width of r_top or
+    of the edge below are skipped. The edges only refine the quadrature (kinks are the cuts in
+    time), so the neighbour absorbs the sliver at the accuracy of its own nodes."""
+    while ib < bounds.size and bounds[ib] > r_stop:
+        below = bounds[ib + 1] if ib + 1 < bounds.size and bounds[ib + 1] > r_stop else r_stop
+        above, under = r_top - bounds[ib], bounds[ib] - below
+        if not (above < _SLIVER * under or under < _SLIVER * above):
+            return bounds[ib], ib + 1
+        ib += 1
+    return r_stop, ib
+
+
+@njit(cache=True, error_model="numpy")
 def _fast_terms(theta, r_stop, layout, flux, quad, noise, data, het, plunge):
     """(<d|h>, <h|h>, <n|h>) by envelope integration over Gauss nodes in r of the template
     inspiral, and exactly over the plunge window; <n|h> = 0 for noise-free data (no
@@ -226,7 +274,7 @@ def _fast_terms(theta, r_stop, layout, flux, quad, noise, data, het, plunge):
     cuts, t_w, taper, bounds = layout
     x, w, jmat, coef = quad
     noise_code, t_obs_yr = noise
-    d_end = data[7]
+    d_end = data[1]
     edges = plunge[0]
     m1_msun, q = math.exp(theta[0]), math.exp(theta[1] - theta[0])
     a, r0, phi0, d_gpc, amp, n_pl = theta[2], theta[3], theta[4], theta[5], theta[10], theta[11]
@@ -239,6 +287,7 @@ def _fast_terms(theta, r_stop, layout, flux, quad, noise, data, het, plunge):
     tc = np.zeros((4, 1))
     nq = x.size
     g1, om, g2 = np.empty(nq), np.empty(nq), np.empty(nq)
+    t_nodes, phi_nodes = np.empty(nq), np.empty(nq)
     work = np.empty(nq + 1)
     samples = np.zeros((2, plunge[3].size))
     dh, hh, nh = 0.0, 0.0, 0.0
@@ -249,7 +298,7 @@ def _fast_terms(theta, r_stop, layout, flux, quad, noise, data, het, plunge):
         ib += 1
     icut = 0
     while True:
-        r_bot = bounds[ib] if ib < bounds.size and bounds[ib] > r_stop else r_stop
+        r_bot, ib_next = _panel_bottom(bounds, ib, r_top, r_stop)
         if not _panel_nodes(r_top, r_bot, x, a, q, flux, cx, pre, tp, tb, tc, g1, om):
             return np.nan, np.nan, np.nan
         half = 0.5 * (r_top - r_bot)
@@ -259,9 +308,10 @@ def _fast_terms(theta, r_stop, layout, flux, quad, noise, data, het, plunge):
             r_bot = 0.5 * (r_top + r_bot) + half * x_cut
             half = 0.5 * (r_top - r_bot)
             g1[:], om[:] = _resample_panel(g1, coef, x, x_cut), _resample_panel(om, coef, x, x_cut)
-        g2[:] = g1 * om
-        t_nodes = t_top + half * (jmat @ g1)
-        phi_nodes = phi_top + half * (jmat @ g2)
+        dt_panel, dphi_panel = _panel_integrals(jmat, w, g1, om, g2, t_nodes, phi_nodes)
+        for j in range(nq):
+            t_nodes[j] = t_top + half * t_nodes[j]
+            phi_nodes[j] = phi_top + half * phi_nodes[j]
         for j in range(nq):
             t_s = t_nodes[j] * m1_s
             envelope_part = 1.0 - plunge_chi(t_s, edges) ** 2
@@ -276,7 +326,7 @@ def _fast_terms(theta, r_stop, layout, flux, quad, noise, data, het, plunge):
                 cross = (d1 * e1.conjugate() + d2 * e2.conjugate()) * complex(
                     math.cos(dpsi), math.sin(dpsi))
                 dh += wt * cross.real / psd_value(0.5 * (f + fd), noise_code, t_obs_yr)
-        t_bot = cuts[icut] / m1_s if split else t_top + half * (w @ g1)
+        t_bot = cuts[icut] / m1_s if split else t_top + half * dt_panel
         last = icut == cuts.size - 1 if split else r_bot <= r_stop
         # the panel ends in s: exactly the cut where split (a point may sit on T_obs)
         t_end_s = cuts[icut] if split else t_bot * m1_s
@@ -298,8 +348,8 @@ def _fast_terms(theta, r_stop, layout, flux, quad, noise, data, het, plunge):
         if split:
             icut += 1
         else:
-            ib += 1
-        t_top, phi_top, r_top = t_bot, phi_top + half * (w @ g2), r_bot
+            ib = ib_next
+        t_top, phi_top, r_top = t_bot, phi_top + half * dphi_panel, r_bot
     if js > 0:
         dh_w, hh_w = _window_products(plunge, samples, js)
         dh += dh_w
@@ -307,7 +357,7 @@ def _fast_terms(theta, r_stop, layout, flux, quad, noise, data, het, plunge):
     return dh, hh, nh
 
 
-@njit(cache=True)
+@njit(cache=True, error_model="numpy")
 def _fast_lnl(theta, domain, dd, layout, flux, quad, noise, data, het, plunge, offset):
     """ln L at theta, or -inf outside the domain (``domain`` = (spin_lo, spin_hi,
     stop_offset)) or the torque regime; +inf (counted as a failure, then -inf) where the

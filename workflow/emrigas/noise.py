@@ -28,16 +28,17 @@ _GAL_AMP, _GAL_ALPHA, _GAL_F2 = 1.14e-44, 1.8, 3.1e-4
 _GAL_A1, _GAL_B1, _GAL_AK, _GAL_BK = -0.25, -2.7, -0.27, -2.47
 
 
-@njit(cache=True)
+@njit(cache=True, error_model="numpy")
 def psd_scird(f, reddened=False):
     """SciRD analytic PSD [1/Hz] at frequency f [Hz] (reddened variant if ``reddened``)."""
     red = 1.0 if reddened else 0.0  # one expression for scalars and arrays alike
-    s_acc = 5.76e-48 * (1.0 + (4e-4 / f) ** 2) * (1.0 + red * (f / 8e-3) ** 4)
-    s_oms = 3.6e-41 * (1.0 + red * (2e-3 / f) ** 4)
-    return 10.0 / 3.0 * (s_acc / (2.0 * np.pi * f) ** 4 + s_oms) * (1.0 + (f / 25e-3) ** 2)
+    u = 1.0 / f  # one division: this runs twice per node of the fast ln L
+    s_acc = 5.76e-48 * (1.0 + (4e-4 * u) ** 2) * (1.0 + red * (125.0 * f) ** 4)
+    s_oms = 3.6e-41 * (1.0 + red * (2e-3 * u) ** 4)
+    return 10.0 / 3.0 * (s_acc * (u / (2.0 * np.pi)) ** 4 + s_oms) * (1.0 + (40.0 * f) ** 2)
 
 
-@njit(cache=True)
+@njit(cache=True, error_model="numpy")
 def galactic_confusion(f, t_obs_yr):
     """Galactic white-dwarf confusion PSD [1/Hz] after an observation of t_obs_yr years."""
     f1 = 10.0 ** (_GAL_A1 * np.log10(t_obs_yr) + _GAL_B1)
@@ -46,7 +47,7 @@ def galactic_confusion(f, t_obs_yr):
             * 0.5 * (1.0 + np.tanh((fk - f) / _GAL_F2)))
 
 
-@njit(cache=True)
+@njit(cache=True, error_model="numpy")
 def psd_value(f, curve_id, t_obs_yr):
     """Per-channel PSD [1/Hz] at one frequency; ``curve_id`` from ``curve_code``."""
     out = psd_scird(f, curve_id % 2 == 1)

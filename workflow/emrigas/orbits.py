@@ -40,7 +40,7 @@ def angular_momentum(a, r):
     return np.sqrt(r) * (1.0 - 2.0 * a * x + a * a / (r * r)) / np.sqrt(1.0 - 3.0 / r + 2.0 * a * x)
 
 
-@njit(cache=True)
+@njit(cache=True, error_model="numpy")
 def dL_dr(a, r):
     """Radial derivative of L [dimensionless]; it vanishes at r_isco and is positive outside."""
     sr = np.sqrt(r)

@@ -17,6 +17,7 @@ TABLE          a cubic spline of Ldot_env(r) (tabulated simulation or surrogate)
 =============  =====================================================================
 """
 
+import math
 from dataclasses import dataclass, field
 
 import numpy as np
@@ -52,10 +53,13 @@ def ldot_newtonian(q, r):
     return -6.4 * q * r**-3.5
 
 
-@njit(cache=True)
+_LN10 = math.log(10.0)
+
+
+@njit(cache=True, error_model="numpy")
 def ldot_power_law(amp, n, q, r):
     """Power-law template torque, paper Eq. 6: A (r/10)^n Ldot_N(r) (one log, one exp)."""
-    return -6.4 * q * amp * np.exp(n * np.log(0.1 * r) - 3.5 * np.log(r))
+    return -6.4 * q * amp * np.exp((n - 3.5) * np.log(r) - n * _LN10)
 
 
 @njit(cache=True)
@@ -84,7 +88,7 @@ def cubic_spline_eval(breaks, coefs, x):
     return ((coefs[0, i] * dx + coefs[1, i]) * dx + coefs[2, i]) * dx + coefs[3, i]
 
 
-@njit(cache=True)
+@njit(cache=True, error_model="numpy")
 def ldot_env(a, r, q, kind, params, breaks, coefs):
     """Environmental torque per unit M2 [dimensionless] of model ``kind`` at radius r [M1]."""
     if kind == POWER_LAW:

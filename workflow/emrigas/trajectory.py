@@ -41,7 +41,7 @@ STATUS_ISCO = 1  # reached r_stop just outside the ISCO
 STATUS_MAX_STEPS = 2
 
 
-@njit(cache=True)
+@njit(cache=True, error_model="numpy")
 def torques_at(r, a, q, fk, xb, cx, r_max, pre, tk, tp, tb, tc):
     """(Ldot_GW, Ldot_env, Omega) per unit M2 at radius r [M1]; flux from ``flux_at_spin``."""
     edot, om = edot_and_omega(a, r, fk, xb, cx, r_max, pre)

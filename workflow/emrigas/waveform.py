@@ -49,7 +49,7 @@ def sky_frame(theta_s, phi_s, theta_k, phi_k):
     return np.array([cs, ss, ck, sk, cps, sps, cpk, spk, c_ks, s_ks, cs * ck + ss * sk * c_ks])
 
 
-@njit(cache=True)
+@njit(cache=True, error_model="numpy")
 def antenna(t, sky):
     """Pattern functions (F+_I, Fx_I, F+_II, Fx_II) at time t [s] (Cutler 1998) and
     cos(phibar - phi_S), for a ``sky_frame``.
@@ -89,7 +89,7 @@ def _antenna(t, theta_s, phi_s, theta_k, phi_k):
     return fp1, fx1, fp2, fx2
 
 
-@njit(cache=True)
+@njit(cache=True, error_model="numpy")
 def envelope_node(t, om, m1_s, m2_over_d, sky):
     """Complex envelopes H_I, H_II, the Doppler phase Phi_D [rad] and f_gw [Hz] at time t [s]
     for orbital frequency ``om`` [1/M1], a ``sky_frame`` and ``m2_over_d`` = M2 [s] / D [s].
@@ -103,7 +103,7 @@ def envelope_node(t, om, m1_s, m2_over_d, sky):
     return complex(cp * fp1, cx * fx1), complex(cp * fp2, cx * fx2), doppler, f_gw
 
 
-@njit(cache=True)
+@njit(cache=True, error_model="numpy")
 def observed_frequency(t, f_gw, sky):
     """f_gw [Hz] Doppler-shifted by LISA's orbital motion at time t [s]: the frequency of
     e^{i Psi}, f_gw + (1 / 2 pi) d Phi_D / dt (the slow f_gw drift in Phi_D neglected)."""
