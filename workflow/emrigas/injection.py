@@ -133,19 +133,9 @@ def data_node(t, data):
     cubic Hermite (slope Omega), the slowly varying rest linearly. ``data`` =
     ``InjectionData.kernel_args``: (table, t_end [s]) on the grid t_j = t_end (1 - (1 - j/N)^2)."""
     table, t_end = data
-    n = table.shape[0] - 1
-    j = int(n * (1.0 - math.sqrt(max(0.0, 1.0 - t / t_end))))
-    j = min(max(j, 0), n - 1)
-    while j > 0 and table[j, T] > t:
-        j -= 1
-    while j < n - 1 and table[j + 1, T] < t:
-        j += 1
+    j, s, h = locate(table[:, T], t, t_end)
+    phi = hermite(table[:, PHI], table[:, OMEGA], j, s, h)
     lo, hi = table[j], table[j + 1]
-    h = hi[T] - lo[T]
-    s = (t - lo[T]) / h
-    s2, s3 = s * s, s * s * s
-    phi = ((2 * s3 - 3 * s2 + 1) * lo[PHI] + (s3 - 2 * s2 + s) * h * lo[OMEGA]
-           + (3 * s2 - 2 * s3) * hi[PHI] + (s3 - s2) * h * hi[OMEGA])
     e1 = complex(lo[E1_RE] + s * (hi[E1_RE] - lo[E1_RE]), lo[E1_IM] + s * (hi[E1_IM] - lo[E1_IM]))
     e2 = complex(lo[E2_RE] + s * (hi[E2_RE] - lo[E2_RE]), lo[E2_IM] + s * (hi[E2_IM] - lo[E2_IM]))
     dop = lo[DOPPLER] + s * (hi[DOPPLER] - lo[DOPPLER])
