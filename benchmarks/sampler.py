@@ -3,17 +3,22 @@ with several (slices, seed) settings in the same box, side by side (calls, wall 
 medians, widths).
 
 Run: `python benchmarks/sampler.py [--case case2_analytic] [--model torque]
-[--runs 8:1 15:1 ...] [--nlive N] [--final-box] [--core 0]`. The case's injection, fit and
-first prior box are computed in memory as the workflow's rules compute them (no results/
-needed); every run samples that box, one round, no edge test, with the config's other sampler
-settings. `--runs` lists slices:seed pairs (default: the config's slices and dynesty's default
-3 + ndim = 15, both with the config's seed); `--nlive` replaces the config's live points;
+[--runs 8:1 15:1 ...] [--nlive N] [--final-box | --edge-test] [--core 0]`. The case's
+injection, fit and first prior box are computed in memory as the workflow's rules compute them
+(no results/ needed); every run samples that box, one round, no edge test, with the config's
+other sampler settings. `--runs` lists slices:seed pairs (default: the config's slices and
+dynesty's default 3 + ndim = 15, both with the config's seed; with --edge-test only the
+config's); `--nlive` replaces the config's live points;
 `--final-box` samples instead the last box of the workflow's own run
-(`results/<case>/posterior_<model>.nc`). Prints JSON: per run calls, wall time, ln Z with its
-error, and every parameter's weighted median and sd; against the first run, the calls ratio
-and every parameter's sd ratio and median shift (in the first run's sd); over all runs, the
-spread (max - min) of ln Z beside the largest quoted ln Z error. A converged sampler gives
-spreads within the errors whatever the seed and the number of slices.
+(`results/<case>/posterior_<model>.nc`); `--edge-test` runs instead the workflow's whole
+procedure from the first box (pilot, edge test, its rounds: `sampling.sample_with_edge_test`),
+for every setting once with and once without `sampler.edge.pilot_rescale`. Prints JSON: per run
+calls (per round with --edge-test), wall time, ln Z with its error, ln int L dtheta (ln Z plus
+the box's log volume: comparable between boxes), and every parameter's weighted median and sd;
+against the first run, the calls ratio and every parameter's sd ratio and median shift (in the
+first run's sd); over all runs, the spread (max - min) of ln Z (of ln int L dtheta with
+--edge-test) beside the largest quoted ln Z error. A converged sampler gives spreads within the
+errors whatever the seed and the number of slices.
 """
 
 import argparse
@@ -49,8 +54,12 @@ def main():
     parser.add_argument("--nlive", type=int, help="live points of every run (default: config)")
     parser.add_argument("--final-box", action="store_true",
                         help="sample the final box of results/<case>/posterior_<model>.nc instead")
+    parser.add_argument("--edge-test", action="store_true",
+                        help="run the pilot and edge test, with and without pilot_rescale")
     parser.add_argument("--core", type=int, default=0, help="the one CPU core to run on")
     args = parser.parse_args()
+    if args.final_box and args.edge_test:
+        parser.error("--final-box and --edge-test: the edge test starts from the first box")
     if args.case not in yaml.safe_load((ROOT / "config/config.yaml").read_text())["cases"]:
         parser.error(f"--case {args.case}: not a case of config/config.yaml")
     os.sched_setaffinity(0, {args.core})
@@ -61,7 +70,8 @@ def main():
     from emrigas.injection import injection_from_config
     from emrigas.likelihood import case_likelihood
     from emrigas.parameters import PARAMETERS, physical_limits
-    from emrigas.sampling import Posterior, initial_box, run, weights_of
+    from emrigas.sampling import (Posterior, initial_box, run, sample_with_edge_test,
+                                  weights_of)
     from emrigas.torques import expected_power_law
 
     cfg = yaml.safe_load((ROOT / "config/config.yaml").read_text())
@@ -88,30 +98,48 @@ def main():
         settings["nlive"] = args.nlive
     seed = sampler.get("seed", 0)
     runs = []
-    for slices, run_seed in args.runs or [(settings.get("walks", 15), seed), (15, seed)]:
-        with tempfile.TemporaryDirectory() as tmp:
-            t0 = time.perf_counter()
-            res, info = run(Posterior(like.fast, box), dict(settings, walks=slices),
-                            str(Path(tmp) / "ck.pkl"), seed=run_seed)
-            wall = time.perf_counter() - t0
-        w = weights_of(res)
-        theta = box.theta(res["samples"])[:, box.free]
-        sd = np.sqrt(w @ (theta - w @ theta) ** 2)
-        median = [float(quantile(col, [0.5], weights=w)[0]) for col in theta.T]
-        runs.append({"slices": slices, "seed": run_seed, "nlive": settings["nlive"],
-                     "calls": info["n_likelihood_calls"], "wall_s": wall,
+    default_runs = [(settings.get("walks", 15), seed)] + ([] if args.edge_test else [(15, seed)])
+    for slices, run_seed in args.runs or default_runs:
+        for rescale in (False, True) if args.edge_test else (None,):
+            with tempfile.TemporaryDirectory() as tmp:
+                t0 = time.perf_counter()
+                if rescale is None:
+                    res, info = run(Posterior(like.fast, box), dict(settings, walks=slices),
+                                    str(Path(tmp) / "ck.pkl"), seed=run_seed)
+                    run_box, calls = box, info["n_likelihood_calls"]
+                else:
+                    res, run_box, rounds = sample_with_edge_test(
+                        like.fast, box, fit.theta, dict(settings, walks=slices),
+                        dict(sampler["edge"], pilot_rescale=rescale), limits, tmp,
+                        {"benchmark": args.case}, seed=run_seed, checkpoint_every=1e9)
+                    calls = sum(r["n_likelihood_calls"] for r in rounds)
+                wall = time.perf_counter() - t0
+            w = weights_of(res)
+            theta = run_box.theta(res["samples"])[:, run_box.free]
+            sd = np.sqrt(w @ (theta - w @ theta) ** 2)
+            median = [float(quantile(col, [0.5], weights=w)[0]) for col in theta.T]
+            entry = {"slices": slices, "seed": run_seed, "nlive": settings["nlive"],
+                     "calls": calls, "wall_s": wall,
                      "logz": float(res["logz"][-1]), "logzerr": float(res["logzerr"][-1]),
+                     "ln_int_L": float(res["logz"][-1] + run_box.log_volume),
                      "median": dict(zip(box.names, median)),
-                     "sd": dict(zip(box.names, sd.tolist()))})
+                     "sd": dict(zip(box.names, sd.tolist()))}
+            if rescale is not None:
+                entry.update(pilot_rescale=rescale,
+                             calls_per_round=[r["n_likelihood_calls"] for r in rounds],
+                             touched=rounds[-1]["touched"])
+            runs.append(entry)
     first = runs[0]
+    key = "ln_int_L" if args.edge_test else "logz"
     against_first = [
-        {"slices": r["slices"], "seed": r["seed"], "calls_ratio": r["calls"] / first["calls"],
-         "wall_ratio": r["wall_s"] / first["wall_s"], "logz_difference": r["logz"] - first["logz"],
+        {"slices": r["slices"], "seed": r["seed"], "pilot_rescale": r.get("pilot_rescale"),
+         "calls_ratio": r["calls"] / first["calls"],
+         "wall_ratio": r["wall_s"] / first["wall_s"], "logz_difference": r[key] - first[key],
          "sd_ratio": {k: r["sd"][k] / first["sd"][k] for k in box.names},
          "median_shift_in_sd": {k: (r["median"][k] - first["median"][k]) / first["sd"][k]
                                 for k in box.names}}
         for r in runs[1:]]
-    logz = [r["logz"] for r in runs]
+    logz = [r[key] for r in runs]
     print(json.dumps({"case": args.case, "model": args.model, "fit_s": fit_s, "runs": runs,
                       "against_first": against_first, "logz_spread": max(logz) - min(logz),
                       "largest_logz_error": max(r["logzerr"] for r in runs)}, indent=2))

@@ -180,7 +180,14 @@ sampler:
   # Before the first run a pilot with pilot_nlive live points in the box widened pilot_widen
   # times moves each soft bound out to where the pilot's mass ends: without it case 1's and
   # case 3's torque posteriors took 4 and 3 full runs (1.05 and 1.41 million calls).
-  edge: {share: 0.01, band: 0.02, widen: 3.0, max_rounds: 4, pilot_nlive: 60, pilot_widen: 3.0}
+  # pilot_rescale: the full rounds sample each Fisher direction rescaled to the pilot's
+  # posterior sd of it, because the Fisher matrix misjudges some widths five to ten times
+  # (the pilot's log line gives them). Measured in the default run of 2026-12-17: with it the
+  # eight posteriors took 12 full rounds after their pilots instead of 19, 3.92 million calls
+  # instead of 6.09, and all were contained instead of 7. Rescaling only: whitening by the
+  # pilot's full covariance (a Cholesky factor) left two touching after 4 rounds.
+  edge: {share: 0.01, band: 0.02, widen: 3.0, max_rounds: 4, pilot_nlive: 60, pilot_widen: 3.0,
+         pilot_rescale: true}
   # The uniform A, n prior that ln B(torque : vacuum) is quoted for (the boxes sampled are
   # narrower; inference.csv gives ln B for both, and ln B scales as -ln(Delta A Delta n)).
   # A: the paper's disks have Type I amplitudes A_I = 6.7e-5 (case 1) to 2.0e-3 (case 3);

@@ -77,6 +77,7 @@ INVALID = [
     ("sampler.edge.share", 1.5, ["sampler.edge.share", "< 1"]),
     ("sampler.edge.max_rounds", 0, ["sampler.edge.max_rounds", ">= 1"]),
     ("sampler.edge.pilot_nlive", 5, ["sampler.edge.pilot_nlive", "twice the 12 dimensions"]),
+    ("sampler.edge.pilot_rescale", "yes", ["sampler.edge.pilot_rescale", "not of type 'boolean'"]),
     ("likelihood.seed", -1, ["likelihood.seed", ">= 0"]),
     ("flux.grid.n_spin", 16, ["flux.grid.n_spin", "odd"]),
     # cross-key checks
@@ -86,6 +87,7 @@ INVALID = [
     ("waveform.dt_s", 100.0, ["waveform.dt_s", "Nyquist", "case1", "6.6"]),
     ("waveform.plunge_ramp_s", 30.0, ["waveform.plunge_ramp_s", "5 samples", ">= 50 s"]),
     ("trajectory.output_dt_s", 1.0e9, ["trajectory.output_dt_s", "shorter than", "T_obs"]),
+    ("sampler.edge.pilot_nlive", 0, ["sampler.edge.pilot_rescale", "pilot_nlive is 0"]),
     ("disk.cases", ["case9"], ["disk.cases.0", "'case9' is not a case"]),
     ("disk.log10_alpha", [0.0, -3.0], ["disk.log10_alpha", "not an interval"]),
     ("sampler.priors.A", [2e-4, -2e-4], ["sampler.priors.A", "not an interval"]),

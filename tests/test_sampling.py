@@ -9,8 +9,9 @@ from scipy.special import i0e
 from emrigas.parameters import INDEX, PARAMETERS, TWO_PI
 from dataclasses import replace
 
-from emrigas.sampling import (Posterior, edge_fractions, equal_weight, initial_box, run,
-                              sample_with_edge_test, touching, weights_of, weighted_summary)
+from emrigas.sampling import (Posterior, edge_fractions, equal_weight, initial_box,
+                              pilot_scales, run, sample_with_edge_test, touching, weights_of,
+                              weighted_summary)
 
 SETTINGS = {"nlive": 200, "bound": "multi", "sample": "rslice", "dlogz": 0.1}
 EDGE = {"share": 0.01, "band": 0.02, "widen": 2.0, "max_rounds": 4}
@@ -130,6 +131,52 @@ def test_pilot_moves_the_cut_bound_before_the_first_round(tmp_path):
     w = weights_of(res)
     x = res["samples"][:, 3]
     assert np.sqrt(w @ (x - w @ x) ** 2) == pytest.approx(1.0, rel=0.1)
+
+
+@pytest.mark.slow
+def test_pilot_rescales_a_box_whose_fisher_widths_are_wrong(tmp_path):
+    """The box is built from a Fisher matrix that has one direction 6 times too narrow and
+    another 3 times too wide (the pilot found 5.3 for case2's z11). With pilot_rescale the full
+    round samples y_k = z_k / sd_k: every y has unit sd (within the pilot's sampling error),
+    one full round suffices, and ln Z and every sd in theta are the analytic ones. Bugs caught:
+    no rescaling (sd 6 in y, extra rounds), basis / sd instead of basis x sd (sd 36), pilot
+    samples left in z when the bounds are set (the too-narrow direction's bounds move out to
+    its z quantiles, +-28, where in y the pilot's mass ends at +-5 and the bounds stay at
+    +-8), a prior volume that misses the scales (ln Z off by ln 2)."""
+    mu = np.linspace(0.5, 1.5, 12)
+    cov = _correlated()
+    box = _box(mu, cov)
+    wrong = box.basis.copy()
+    wrong[:, 2] /= 6.0
+    wrong[:, 7] *= 3.0
+    box = replace(box, basis=wrong)
+    like = Gaussian(mu, cov)
+    edge = dict(EDGE, pilot_nlive=60, pilot_widen=3.0, pilot_rescale=True)
+    res, box, rounds = sample_with_edge_test(like, box, mu, SETTINGS, edge, {}, tmp_path,
+                                             {"test": "rescale"}, seed=5)
+    assert rounds[0]["pilot"] and len(rounds) == 2 and not rounds[-1]["touched"]
+    assert np.allclose(box.lower, -8.0) and np.allclose(box.upper, 8.0)
+    w = weights_of(res)
+    y = res["samples"]
+    sd_y = np.sqrt(w @ (y - w @ y) ** 2)
+    assert np.all(np.abs(sd_y - 1) < 0.25), sd_y
+    expect = like.log_integral - box.log_volume
+    assert abs(res["logz"][-1] - expect) < 3 * res["logzerr"][-1], (res["logz"][-1], expect)
+    theta = box.theta(y)
+    sd = np.sqrt(w @ (theta - w @ theta) ** 2)
+    assert np.all(np.abs(sd / np.sqrt(np.diag(cov)) - 1) < 0.1)
+
+
+def test_pilot_scales_decline_a_pilot_of_too_few_samples():
+    """Weights on 40 of 2000 samples of 12 coordinates (ESS 40 < 5 x 12): no scales, the
+    Fisher box is kept (an inverted guard rescales by the sd of a few points); with equal
+    weights the scales are the samples' sd (1, 2, 3)."""
+    rng = np.random.default_rng(0)
+    z = rng.standard_normal((2000, 12)) * np.r_[1.0, 2.0, 3.0, np.ones(9)]
+    w = np.zeros(2000)
+    w[:40] = 1 / 40
+    assert pilot_scales(z, w) is None
+    assert np.allclose(pilot_scales(z, np.full(2000, 1 / 2000))[:3], [1, 2, 3], rtol=0.05)
 
 
 @pytest.mark.slow

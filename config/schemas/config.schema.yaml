@@ -148,6 +148,8 @@ properties:
               - {type: integer, minimum: 25, maximum: 10000}
           pilot_widen: {type: number, exclusiveMinimum: 1, maximum: 100, default: 3.0,
                         description: "the pilot's box: every soft bound this many times further out"}
+          pilot_rescale: {type: boolean, default: false,
+                         description: "the full rounds sample each whitened coordinate rescaled to the pilot's posterior sd (needs a pilot)"}
       reference_prior:
         type: object
         additionalProperties: false

@@ -260,6 +260,15 @@ def _grid_problems(config):
     return problems
 
 
+def _sampler_problems(config):
+    edge = config["sampler"].get("edge", {})
+    if edge.get("pilot_rescale") and not edge.get("pilot_nlive"):
+        return ["config key sampler.edge.pilot_rescale: true rescales to the pilot's "
+                "posterior, but sampler.edge.pilot_nlive is 0: no pilot runs (allowed: "
+                "pilot_rescale true only with pilot_nlive >= 25)"]
+    return []
+
+
 def _disk_problems(config):
     disk = config.get("disk", {})
     problems = []
@@ -415,6 +424,7 @@ def validate_config(config, schema_path, root="."):
     problems += _grid_problems(cfg)
     problems += _case_problems(cfg, spin_range)
     problems += _disk_problems(cfg)
+    problems += _sampler_problems(cfg)
     problems += _noise_problems(cfg)
     problems += _window_problems(cfg["waveform"])
     problems += _torque_table_problems(cfg, root, spin_range)

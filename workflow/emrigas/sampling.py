@@ -17,6 +17,15 @@ The prior is truncated at the physical limits (``parameters.physical_limits``: a
 flux table, |cos| <= 1, D_L > 0, and the reference prior of A and n): outside them ln L =
 -inf. Such a limit is *hard*: the posterior may pile up there.
 
+**Rescaling by the pilot** (``edge.pilot_rescale``). The Fisher matrix can misjudge a
+direction's width by five to ten times (the pilot's sd of case2's z11: 5.3; of case 3's z5:
+6.2), and then the edge test widens that bound round after round, each a full run. With it,
+each column of B is multiplied by the pilot's posterior sd of its z, so that the full rounds
+sample y_k = z_k / sd_k in [-w, w], extended to the pilot's quantiles as below. Only the
+widths are taken from the pilot: its covariance, whitened in full (a Cholesky factor), put
+the box's thin directions along the pilot's noise, and two of the eight default posteriors
+still touched after four rounds.
+
 **Edge test** (``sample_with_edge_test``). After a run, a coordinate whose posterior puts more
 than ``share`` of its mass within ``band`` x (box width) of a soft bound has that bound moved
 ``widen`` times further from the best fit, and the run is repeated in the new box, for at
@@ -362,13 +371,25 @@ def weights_of(res):
     return w / w.sum()
 
 
+def pilot_scales(z, weights, min_ess_per_dim=5.0):
+    """The weighted sd of each whitened coordinate in samples z (k x m), or None where it is
+    not to be trusted (an effective sample size below ``min_ess_per_dim`` x m). In y_k =
+    z_k / sd_k the sampled posterior has unit widths even where the Fisher matrix misjudged a
+    direction's width."""
+    if 1.0 / np.sum(weights**2) < min_ess_per_dim * z.shape[1]:
+        return None
+    return np.sqrt(weights @ (z - weights @ z) ** 2)
+
+
 def _pilot(like, box, center, settings, edge, limits, checkpoint_dir, identity, seed,
            checkpoint_every, log, rounds):
     """Round 0: a run with ``pilot_nlive`` live points in the box with every soft bound
     ``pilot_widen`` times further out; each soft bound of the box is then moved out to the
     pilot's 0.1% (99.9%) quantile of that coordinate plus a quarter of its 0.1-99.9% span (never
     in, never beyond the pilot's box). A posterior that reaches beyond its Fisher box along a
-    curved degeneracy is then contained by the first full round instead of by several."""
+    curved degeneracy is then contained by the first full round instead of by several. With
+    ``edge["pilot_rescale"]`` the whitened coordinates are first rescaled to the pilot's
+    widths (``pilot_scales``; module docstring) and their bounds set in the new ones."""
     from dynesty.utils import quantile
 
     soft = [(name, side, 0.0) for k, name in enumerate(box.coordinates)
@@ -385,14 +406,30 @@ def _pilot(like, box, center, settings, edge, limits, checkpoint_dir, identity, 
     w = weights_of(res)
     x = res["samples"]
     lo, hi = box.lower.copy(), box.upper.copy()
+    nw = len(box.white)
+    scale = pilot_scales(x[:, :nw], w) if edge.get("pilot_rescale") and nw else None
+    if scale is not None:
+        log.info("pilot (effective sample size %.0f): posterior sd of the Fisher coordinates "
+                 "z0..z%d: %s; the full rounds sample z_k / sd_k", 1.0 / np.sum(w**2), nw - 1,
+                 " ".join(f"{v:.3g}" for v in scale))
+        x = x.copy()
+        x[:, :nw] /= scale
+        box = replace(box, basis=box.basis * scale)
+    elif edge.get("pilot_rescale") and nw:
+        log.warning("pilot: too few effective samples (%.0f) for the widths of the %d "
+                    "whitened coordinates; the Fisher box is kept", 1.0 / np.sum(w**2), nw)
     for k in range(lo.size):
         q_lo, q_hi = quantile(x[:, k], [0.001, 0.999], weights=w)
         margin = 0.25 * (q_hi - q_lo)
+        # rescaled, [-w, w] can reach beyond the pilot's box: bounds then only move out
+        a, b = (-np.inf, np.inf) if scale is not None and k < nw else (wide.lower[k],
+                                                                         wide.upper[k])
         if not box.hard_lower[k]:
-            lo[k] = max(wide.lower[k], min(lo[k], q_lo - margin))
+            lo[k] = max(a, min(lo[k], q_lo - margin))
         if not box.hard_upper[k]:
-            hi[k] = min(wide.upper[k], max(hi[k], q_hi + margin))
-    rounds.append({"box": wide, "fractions": edge_fractions(x, w, wide, edge["band"]),
+            hi[k] = min(b, max(hi[k], q_hi + margin))
+    rounds.append({"box": wide, "fractions": edge_fractions(res["samples"], w, wide,
+                                                            edge["band"]),
                    "touched": [], "checkpoint": ck, "logz": float(res["logz"][-1]),
                    "logzerr": float(res["logzerr"][-1]), "pilot": True, **info})
     moved = [f"{n} [{a:.3g}, {b:.3g}]" for n, a, b, a0, b0 in
