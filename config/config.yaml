@@ -181,7 +181,7 @@ sampler:
   # times moves each soft bound out to where the pilot's mass ends: without it case 1's and
   # case 3's torque posteriors took 4 and 3 full runs (1.05 and 1.41 million calls).
   # pilot_rescale: the full rounds sample each Fisher direction rescaled to the pilot's
-  # posterior sd of it, because the Fisher matrix misjudges some widths five to ten times
+  # posterior sd of it, because the Fisher matrix misjudges some widths up to nine times
   # (the pilot's log line gives them). Measured in the default run of 2026-12-17: with it the
   # eight posteriors took 12 full rounds after their pilots instead of 19, 3.92 million calls
   # instead of 6.09, and all were contained instead of 7. Rescaling only: whitening by the

@@ -18,7 +18,7 @@ flux table, |cos| <= 1, D_L > 0, and the reference prior of A and n): outside th
 -inf. Such a limit is *hard*: the posterior may pile up there.
 
 **Rescaling by the pilot** (``edge.pilot_rescale``). The Fisher matrix can misjudge a
-direction's width by five to ten times (the pilot's sd of case2's z11: 5.3; of case 3's z5:
+direction's width up to nine times (the pilot's sd of case2's z11: 5.3; of case 3's z5:
 6.2), and then the edge test widens that bound round after round, each a full run. With it,
 each column of B is multiplied by the pilot's posterior sd of its z, so that the full rounds
 sample y_k = z_k / sd_k in [-w, w], extended to the pilot's quantiles as below. Only the
