@@ -10,8 +10,8 @@ from emrigas.parameters import INDEX, PARAMETERS, TWO_PI
 from dataclasses import replace
 
 from emrigas.sampling import (Posterior, edge_fractions, equal_weight, initial_box,
-                              pilot_scales, run, sample_with_edge_test, touching, weights_of,
-                              weighted_summary)
+                              outside_limits, pilot_scales, run, sample_with_edge_test,
+                              touching, weights_of, weighted_summary)
 
 SETTINGS = {"nlive": 200, "bound": "multi", "sample": "rslice", "dlogz": 0.1}
 EDGE = {"share": 0.01, "band": 0.02, "widen": 2.0, "max_rounds": 4}
@@ -280,6 +280,21 @@ def test_box_maps_z_to_theta_and_truncates_at_limits():
     assert np.isfinite(post.loglike(x))
     expect = np.sum(np.log(np.sqrt(np.diag(cov))[[i for i in range(n) if i != INDEX["phi_K"]]]))
     assert box.log_volume == pytest.approx(expect + (n - 1) * np.log(8.0) + np.log(1.0))
+
+
+def test_limit_check_rejects_either_side_and_keeps_the_bounds():
+    """The sampler's compiled limit test: a value below its lower or above its upper limit is
+    outside, the limits themselves are inside (a strict or one-sided comparison would cut
+    the prior, or pass the points the template cannot take)."""
+    theta = np.array([0.5, -1.0, 2.0, 1.0])
+    index = np.array([1, 3])
+    lower, upper = np.array([-1.0, 0.0]), np.array([0.0, 1.0])
+    assert not outside_limits(theta, index, lower, upper)  # both on a limit
+    for k, value in ((1, -1.0 - 1e-12), (1, 0.1), (3, -1e-9), (3, 1.0 + 1e-12)):
+        moved = theta.copy()
+        moved[k] = value
+        assert outside_limits(moved, index, lower, upper), (k, value)
+    assert not outside_limits(theta, np.zeros(0, int), np.zeros(0), np.zeros(0))
 
 
 def test_prior_without_fit_or_bounds_names_the_key():

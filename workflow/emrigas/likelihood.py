@@ -111,11 +111,25 @@ def _time_to_x(a, half, t_top, tau, xx, p):
 
 
 @njit(cache=True, error_model="numpy")
+def _legendre_coefficients(coef, values):
+    """The Legendre coefficients coef @ values of a panel's interpolant, as loops: at 12
+    nodes a BLAS call and its temporary cost more than the sums."""
+    nq = values.size
+    out = np.empty(nq)
+    for m in range(nq):
+        acc = 0.0
+        for k in range(nq):
+            acc += coef[m, k] * values[k]
+        out[m] = acc
+    return out
+
+
+@njit(cache=True, error_model="numpy")
 def _resample_panel(values, coef, x, lo):
     """A panel's node values re-sampled at the Gauss nodes of its part [lo, 1] (in its own
     coordinate), through the Legendre series of its interpolant: the values of a smooth
     integrand at the new nodes to the quadrature's own accuracy, without new evaluations."""
-    a = coef @ values
+    a = _legendre_coefficients(coef, values)
     nq = x.size
     out = np.empty(nq)
     p = np.empty(nq + 1)
@@ -123,7 +137,7 @@ def _resample_panel(values, coef, x, lo):
         xx = lo + (1.0 - lo) * 0.5 * (x[j] + 1.0)
         p[0], p[1] = 1.0, xx
         for m in range(1, nq - 1):
-            p[m + 1] = ((2 * m + 1) * xx * p[m] - m * p[m - 1]) / (m + 1)
+            p[m + 1] = _REC_A[m] * xx * p[m] - _REC_B[m] * p[m - 1]
         total = 0.0
         for m in range(nq):
             total += a[m] * p[m]
@@ -302,9 +316,13 @@ def _fast_terms(theta, r_stop, layout, flux, quad, noise, data, het, plunge):
         if not _panel_nodes(r_top, r_bot, x, a, q, flux, cx, pre, tp, tb, tc, g1, om):
             return np.nan, np.nan, np.nan
         half = 0.5 * (r_top - r_bot)
-        split = t_top + half * (w @ g1) > cuts[icut] / m1_s
+        dt_whole = 0.0
+        for j in range(nq):
+            dt_whole += w[j] * g1[j]
+        split = t_top + half * dt_whole > cuts[icut] / m1_s
         if split:  # end the panel where t reaches the cut; the next panel starts there
-            x_cut = _time_to_x(coef @ g1, half, t_top, cuts[icut] / m1_s, 0.0, work)
+            x_cut = _time_to_x(_legendre_coefficients(coef, g1), half, t_top,
+                               cuts[icut] / m1_s, 0.0, work)
             r_bot = 0.5 * (r_top + r_bot) + half * x_cut
             half = 0.5 * (r_top - r_bot)
             g1[:], om[:] = _resample_panel(g1, coef, x, x_cut), _resample_panel(om, coef, x, x_cut)
@@ -334,7 +352,8 @@ def _fast_terms(theta, r_stop, layout, flux, quad, noise, data, het, plunge):
         points = ip < het[0].size and (het[0][ip] < t_end_s or last)
         window = js < samples.shape[1] and (plunge[1] + js * plunge[2] < t_end_s or last)
         if points or window:
-            panel = (coef @ g1, coef @ g2, coef @ om, half, t_top, phi_top)
+            panel = (_legendre_coefficients(coef, g1), _legendre_coefficients(coef, g2),
+                     _legendre_coefficients(coef, om), half, t_top, phi_top)
             if points:
                 part, ip = _noise_points(ip, t_start_s, t_end_s, last, het, panel, m1_s,
                                          m2_over_d, sky, noise_code, t_obs_yr, work)

@@ -49,6 +49,7 @@ import time
 from dataclasses import dataclass, replace
 
 import numpy as np
+from numba import njit
 
 from .parameters import PARAMETERS, PERIODIC, TWO_PI, UNITS
 
@@ -238,6 +239,17 @@ def widen(box, touched, factor, limits, center):
     return replace(box, lower=lo, upper=hi, hard_lower=hard_lo, hard_upper=hard_hi)
 
 
+@njit(cache=True)
+def outside_limits(theta, index, lower, upper):
+    """True if some theta[index[k]] lies below lower[k] or above upper[k]: compiled, since
+    the sampler asks at every call and numpy's reductions cost ~8 us of a ~190 us call."""
+    for k in range(index.size):
+        value = theta[index[k]]
+        if value < lower[k] or value > upper[k]:
+            return True
+    return False
+
+
 class Posterior:
     """Prior transform and ln L over a box's sampling coordinates (picklable)."""
 
@@ -261,8 +273,7 @@ class Posterior:
     def loglike(self, x):
         theta = self.box.center + x[:self.nw] @ self.basis_t
         theta[self.direct] = x[self.nw:]
-        lim = theta[self.limit_index]
-        if np.any(lim < self.limit_lo) or np.any(lim > self.limit_hi):
+        if outside_limits(theta, self.limit_index, self.limit_lo, self.limit_hi):
             return -np.inf
         return self.like(theta)
 
