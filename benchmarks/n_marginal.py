@@ -12,26 +12,25 @@ sampling error. Then
     ln int L dtheta (12 parameters) = ln int Z(n) dn     (trapezoid rule on the grid)
     p(n | d) = Z(n) / int Z dn                          (and its 5/50/95% points)
 
-beside the same two numbers from the 12-parameter sampler run as the ``posterior`` rule runs it
-(box from the torque fit, pilot, edge test). Along the A-n ridge of a short signal the 12-parameter
-sampler sees a thin curved ridge; at fixed n the ridge is cut across, so each grid run faces a
-far easier posterior. Where the two agree, the 12-parameter sampler is converged; where they do
-not, the grid is the one to believe, within the scatter of the grid runs themselves
-(``--repeat``: the middle grid point again with another seed).
+beside the same two numbers from the 12-parameter sampler run as the ``posterior`` rule runs
+it (box from the torque fit, pilot, edge test). Along the A-n ridge of a short signal that
+sampler faces a thin curved ridge; at fixed n the ridge is cut across, so each grid run faces a
+far easier posterior. Where the two disagree by more than the grid runs' own scatter
+(``--repeat``: the middle grid point again with another seed), the 12-parameter sampler has
+not converged.
 
 Run: `python benchmarks/n_marginal.py [--case case2_analytic] [--n 0:10:0.5]
 [--processes 2] [--repeat 2]`. The case's injection and fits are computed in memory (no
 results/ needed). Prints JSON: per grid point the profile ln L (the fit's), ln Z(n) with its
-error, calls, rounds, whether the last round still touched its box and the coordinates in
-which the fit at that n lies outside the 12-parameter sampler's final box (coordinate, value,
-bounds: where that box cuts the ridge); the
+error, the posterior mean and sd of A at that n, calls, rounds, whether the last round still
+touched its box, and the coordinates in which the fit at that n lies outside the 12-parameter
+sampler's final box (coordinate, value, bounds: where that box cuts the ridge); then the
 grid's and the 12-parameter sampler's ln int L dtheta, n quantiles and calls, and the n range
 of that box.
 """
 
 import argparse
 import json
-import os
 import tempfile
 import time
 from concurrent.futures import ProcessPoolExecutor
@@ -100,22 +99,23 @@ def _sample(fit, fixed, seed, label):
         res, run_box, rounds = sample_with_edge_test(
             STATE["like"].fast, box, fit.theta, settings, sampler["edge"], STATE["limits"], tmp,
             {"benchmark": label}, seed=seed, checkpoint_every=1e9)
-    n_index = PARAMETERS.index("n")
+    n_index, a_index = PARAMETERS.index("n"), PARAMETERS.index("A")
+    theta, w = run_box.theta(res["samples"]), weights_of(res)
+    a_mean = w @ theta[:, a_index]
     return {"ln_int_L": float(res["logz"][-1] + run_box.log_volume),
+            "A_mean": float(a_mean), "A_sd": float(np.sqrt(w @ (theta[:, a_index] - a_mean) ** 2)),
             "error": float(res["logzerr"][-1]),
             "calls": int(sum(r["n_likelihood_calls"] for r in rounds)), "rounds": len(rounds),
             "touched": [list(t) for t in rounds[-1]["touched"]],
             "wall_s": time.perf_counter() - t0,
-            "n_samples": run_box.theta(res["samples"])[:, n_index], "weights": weights_of(res),
+            "n_samples": theta[:, n_index], "weights": w,
             "box": run_box, "theta_fit": fit.theta}
 
 
 def at_fixed_n(task):
     """ln Z(n) at one grid point: the fit with n held there, then the 11-parameter box."""
-    from emrigas.fisher import fit_model
+    from emrigas.fisher import FisherError, fit_model
     from emrigas.parameters import PARAMETERS
-
-    from emrigas.fisher import FisherError
 
     n, seed = task
     n_index = PARAMETERS.index("n")
@@ -151,22 +151,6 @@ def box_range(box, index):
             float(box.center[index] + ends.max(axis=0).sum())]
 
 
-def quantiles_on_grid(n, ln_z, probs=(0.05, 0.5, 0.95)):
-    """n at the given probabilities of p(n) = Z(n) / int Z dn, Z linear between grid points
-    (the trapezoid rule's density): the CDF is quadratic in each interval."""
-    z = np.exp(ln_z - ln_z.max())
-    cum = np.concatenate([[0.0], np.cumsum(0.5 * (z[1:] + z[:-1]) * np.diff(n))])
-    out = []
-    for p in probs:
-        target = p * cum[-1]
-        k = min(int(np.searchsorted(cum, target, side="right")) - 1, n.size - 2)
-        need, z0 = target - cum[k], z[k]
-        slope = (z[k + 1] - z0) / (n[k + 1] - n[k])
-        # the root of z0 x + slope x^2 / 2 = need, in the form without cancellation
-        out.append(float(n[k] + 2.0 * need / (z0 + np.sqrt(z0 * z0 + 2.0 * slope * need))))
-    return out
-
-
 def main():
     parser = argparse.ArgumentParser(description=__doc__.split("\n")[0])
     parser.add_argument("--case", default="case2_analytic")
@@ -178,6 +162,7 @@ def main():
                         help="seed of a second run at the grid's middle point (0: none)")
     args = parser.parse_args()
     from emrigas.parameters import PARAMETERS
+    from emrigas.sampling import marginal_on_grid
 
     cfg = yaml.safe_load((ROOT / "config/config.yaml").read_text())
     if args.case not in cfg["cases"]:
@@ -188,7 +173,6 @@ def main():
                      f"sampler.reference_prior.n = [{n_lo}, {n_hi}]")
     if args.processes < 1:
         parser.error(f"--processes {args.processes}: need >= 1")
-    os.environ["NUMBA_NUM_THREADS"] = "1"
     seed = cfg["sampler"].get("seed", 0)
     tasks = [(float(n), seed) for n in args.n]
     if args.repeat:
@@ -208,20 +192,17 @@ def main():
                 for name, v, lo, hi in zip(box.coordinates, x, box.lower, box.upper)
                 if not lo <= v <= hi]
     main_points = [p for p in points if p["seed"] == seed and "failed" not in p]
-    n = np.array([p["n"] for p in main_points])
+    if len(main_points) < 3:
+        raise SystemExit("fewer than 3 grid points have a fit: "
+                         + json.dumps([p for p in points if "failed" in p]))
+    ln_int, ln_int_err, quantiles = marginal_on_grid(
+        [p["n"] for p in main_points], [p["ln_int_L"] for p in main_points],
+        [p["error"] for p in main_points])
     ln_z = np.array([p["ln_int_L"] for p in main_points])
-    err = np.array([p["error"] for p in main_points])
-    z = np.exp(ln_z - ln_z.max())
-    weights = 0.5 * np.diff(n)  # trapezoid weights of each grid point
-    w = np.zeros_like(n)
-    w[:-1] += weights
-    w[1:] += weights
-    ln_int = float(ln_z.max() + np.log(w @ z))
-    ln_int_err = float(np.sqrt(np.sum((w * z * err) ** 2)) / (w @ z))
     print(json.dumps({
         "case": args.case, "grid": points,
         "grid_result": {"ln_int_L": ln_int, "error": ln_int_err,
-                        "n_quantiles_5_50_95": quantiles_on_grid(n, ln_z),
+                        "n_quantiles_5_50_95": quantiles,
                         "calls": int(sum(p["calls"] for p in main_points)),
                         "edge_of_grid_lnZ_below_max": [float(ln_z.max() - ln_z[0]),
                                                        float(ln_z.max() - ln_z[-1])]},

@@ -10,8 +10,8 @@ from emrigas.parameters import INDEX, PARAMETERS, TWO_PI
 from dataclasses import replace
 
 from emrigas.sampling import (Posterior, edge_fractions, equal_weight, initial_box,
-                              outside_limits, pilot_scales, run, sample_with_edge_test,
-                              touching, weights_of, weighted_summary)
+                              marginal_on_grid, outside_limits, pilot_scales, run,
+                              sample_with_edge_test, touching, weights_of, weighted_summary)
 
 SETTINGS = {"nlive": 200, "bound": "multi", "sample": "rslice", "dlogz": 0.1}
 EDGE = {"share": 0.01, "band": 0.02, "widen": 2.0, "max_rounds": 4}
@@ -295,6 +295,29 @@ def test_limit_check_rejects_either_side_and_keeps_the_bounds():
         moved[k] = value
         assert outside_limits(moved, index, lower, upper), (k, value)
     assert not outside_limits(theta, np.zeros(0, int), np.zeros(0), np.zeros(0))
+
+
+def test_marginal_on_grid_of_analytic_densities():
+    """The n-grid oracle's quadrature (benchmarks/n_marginal.py): for ln Z(x) = -x^2 / 2 the
+    integral is sqrt(2 pi) and the 5/50/95% points -1.645, 0, 1.645; for Z = 2x on [0, 1]
+    (exactly linear, so exact) the p-quantile is sqrt(p); equal errors e on a flat Z combine
+    to e sqrt(sum w^2) / sum w. Trapezoid end weights counted twice, the other root of the
+    quadratic, or errors added linearly fail it."""
+    x = np.linspace(-8.0, 8.0, 321)
+    ln_int, _, q = marginal_on_grid(x, -0.5 * x**2 + 3.0, np.zeros_like(x))
+    assert ln_int == pytest.approx(3.0 + 0.5 * np.log(2.0 * np.pi), abs=1e-4)
+    assert q == pytest.approx([-1.6448536, 0.0, 1.6448536], abs=2e-3)
+    probs = (0.05, 0.3, 0.5, 0.95)
+    ln_int, _, q = marginal_on_grid([0.0, 0.5, 1.0], np.log([1e-300, 1.0, 2.0]), np.zeros(3),
+                                    probs)
+    assert ln_int == pytest.approx(0.0, abs=1e-12)
+    assert q == pytest.approx(np.sqrt(probs), abs=1e-12)
+    x = np.linspace(0.0, 10.0, 11)
+    ln_int, err, q = marginal_on_grid(x, np.full(11, -2.0), np.full(11, 0.3))
+    w = np.r_[0.5, np.ones(9), 0.5]
+    assert ln_int == pytest.approx(-2.0 + np.log(10.0), abs=1e-12)
+    assert err == pytest.approx(0.3 * np.sqrt(np.sum(w**2)) / 10.0, rel=1e-12)
+    assert q == pytest.approx([0.5, 5.0, 9.5], abs=1e-12)
 
 
 def test_prior_without_fit_or_bounds_names_the_key():

@@ -382,6 +382,29 @@ def weights_of(res):
     return w / w.sum()
 
 
+def marginal_on_grid(x, ln_z, ln_z_err, probs=(0.05, 0.5, 0.95)):
+    """One parameter's marginal from evidences at fixed values of it: ln Z(x_k) = ln int L
+    dtheta' over the other parameters at each grid value x_k (increasing), with nested
+    sampling's errors. Z is taken linear between grid points (the trapezoid rule), so the CDF
+    is quadratic in each interval. Returns (ln int Z dx, its error from the independent errors
+    of the ln Z(x_k), the x at each of ``probs``)."""
+    x, ln_z, err = (np.asarray(v, float) for v in (x, ln_z, ln_z_err))
+    z = np.exp(ln_z - ln_z.max())
+    half = 0.5 * np.diff(x)
+    w = np.concatenate([half, [0.0]]) + np.concatenate([[0.0], half])  # trapezoid weights
+    total = w @ z
+    cum = np.concatenate([[0.0], np.cumsum(half * (z[1:] + z[:-1]))])
+    quantiles = []
+    for p in probs:
+        k = min(int(np.searchsorted(cum, p * total, side="right")) - 1, x.size - 2)
+        need, z0 = p * total - cum[k], z[k]
+        slope = (z[k + 1] - z0) / (x[k + 1] - x[k])
+        # the root of z0 u + slope u^2 / 2 = need, written without cancellation
+        quantiles.append(float(x[k] + 2.0 * need / (z0 + np.sqrt(z0 * z0 + 2.0 * slope * need))))
+    return (float(ln_z.max() + np.log(total)), float(np.sqrt(np.sum((w * z * err) ** 2)) / total),
+            quantiles)
+
+
 def pilot_scales(z, weights, min_ess_per_dim=5.0):
     """The weighted sd of each whitened coordinate in samples z (k x m), or None where it is
     not to be trusted (an effective sample size below ``min_ess_per_dim`` x m). In y_k =
