@@ -117,13 +117,17 @@ def at_fixed_n(task):
     from emrigas.fisher import FisherError, fit_model
     from emrigas.parameters import PARAMETERS
 
-    n, seed = task
+    n, seed, neighbour = task
     n_index = PARAMETERS.index("n")
-    start = STATE["fit"].theta.copy()
-    start[n_index] = n
+    starts = []
+    for label, theta in (("12-parameter fit", STATE["fit"].theta), ("nearest grid fit", neighbour)):
+        if theta is not None:
+            start = np.array(theta, float)
+            start[n_index] = n
+            starts.append((label + " moved to this n", start))
     try:
-        fit = fit_model(STATE["like"], "torque", [("12-parameter fit at this n", start)],
-                        STATE["explicit"] + ["n"], STATE["limits"])
+        fit = fit_model(STATE["like"], "torque", starts, STATE["explicit"] + ["n"],
+                        STATE["limits"])
     except FisherError as err:  # reported, and left out of the quadrature
         return {"n": float(n), "seed": seed, "failed": str(err)}
     out = _sample(fit, {n_index: float(n)}, seed, f"n={n}")
@@ -131,6 +135,13 @@ def at_fixed_n(task):
         del out[key]
     out["theta_fit"] = out["theta_fit"].tolist()
     return {"n": float(n), "seed": seed, "profile_lnL": float(fit.lnl), **out}
+
+
+def at_fixed_n_retried(pool, task, first_error):
+    """``at_fixed_n`` again with a second start, recording why the first attempt failed."""
+    out = pool.submit(at_fixed_n, task).result()
+    out["first_attempt_failed"] = first_error
+    return out
 
 
 def box_coordinates(box, theta):
@@ -174,12 +185,20 @@ def main():
     if args.processes < 1:
         parser.error(f"--processes {args.processes}: need >= 1")
     seed = cfg["sampler"].get("seed", 0)
-    tasks = [(float(n), seed) for n in args.n]
+    tasks = [(float(n), seed, None) for n in args.n]
     if args.repeat:
-        tasks.append((float(args.n[args.n.size // 2]), args.repeat))
+        tasks.append((float(args.n[args.n.size // 2]), args.repeat, None))
     with ProcessPoolExecutor(args.processes, initializer=_setup, initargs=(args.case,)) as pool:
         full = pool.submit(full_posterior)
         points = list(pool.map(at_fixed_n, tasks))
+        # a fit that failed from the 12-parameter fit is retried from its nearest grid
+        # point's fit as well (near the prior's edges the ridge bends away from the first)
+        done = [p for p in points if "failed" not in p]
+        for k, p in enumerate(points):
+            if "failed" in p and done:
+                near = min(done, key=lambda q: abs(q["n"] - p["n"]))
+                points[k] = at_fixed_n_retried(pool, (p["n"], p["seed"], near["theta_fit"]),
+                                               p["failed"])
         full = full.result()
     box = full.pop("box")
     full.pop("theta_fit")
