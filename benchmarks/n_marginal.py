@@ -85,12 +85,11 @@ def _setup(case_name):
 def _sample(fit, fixed, seed, label):
     """The workflow's procedure (pilot, edge test) in the box of ``fit``; returns a summary."""
     from emrigas.parameters import PARAMETERS
-    from emrigas.sampling import initial_box, sample_with_edge_test, weights_of
+    from emrigas.sampling import (initial_box, sample_with_edge_test, scaled_basis,
+                                  weights_of)
 
     sampler = STATE["cfg"]["sampler"]
-    basis = np.zeros((len(PARAMETERS), len(fit.free)))
-    basis[fit.free] = fit.fisher.white_basis * np.maximum(fit.widths.mean(axis=1),
-                                                          sampler["box_floor"])
+    basis = scaled_basis(fit.free, fit.fisher.white_basis, fit.widths, sampler["box_floor"])
     box = initial_box(fit.theta, basis, fit.free, STATE["priors"], STATE["limits"], fixed)
     settings = {k: sampler[k] for k in ("nlive", "bound", "sample", "dlogz", "walks")
                 if k in sampler}
@@ -151,17 +150,6 @@ def box_coordinates(box, theta):
     return np.concatenate([z, theta[direct]])
 
 
-def box_range(box, index):
-    """(min, max) of theta[index] over the box's corners."""
-    if index in box.direct:
-        k = len(box.white) + box.direct.index(index)
-        return [float(box.lower[k]), float(box.upper[k])]
-    nw = len(box.white)
-    ends = box.basis[index] * np.array([box.lower[:nw], box.upper[:nw]])
-    return [float(box.center[index] + ends.min(axis=0).sum()),
-            float(box.center[index] + ends.max(axis=0).sum())]
-
-
 def main():
     parser = argparse.ArgumentParser(description=__doc__.split("\n")[0])
     parser.add_argument("--case", default="case2_analytic")
@@ -202,7 +190,7 @@ def main():
         full = full.result()
     box = full.pop("box")
     full.pop("theta_fit")
-    full["box_n_range"] = box_range(box, PARAMETERS.index("n"))
+    full["box_n_range"] = [float(v[PARAMETERS.index("n")]) for v in box.extent()]
     for p in points:  # is the ridge at this n inside the box the 12-parameter sampler used?
         if "theta_fit" in p:
             x = box_coordinates(box, np.array(p.pop("theta_fit")))

@@ -69,9 +69,9 @@ def main():
     from emrigas.fisher import fit_model
     from emrigas.injection import injection_from_config
     from emrigas.likelihood import case_likelihood
-    from emrigas.parameters import PARAMETERS, physical_limits
+    from emrigas.parameters import physical_limits
     from emrigas.sampling import (Posterior, initial_box, run, sample_with_edge_test,
-                                  weights_of)
+                                  scaled_basis, weights_of)
     from emrigas.torques import expected_power_law
 
     cfg = yaml.safe_load((ROOT / "config/config.yaml").read_text())
@@ -86,9 +86,7 @@ def main():
     t0 = time.perf_counter()
     fit = fit_model(like, args.model, [("injection", like.theta_injection)], explicit, limits)
     fit_s = time.perf_counter() - t0
-    basis = np.zeros((len(PARAMETERS), len(fit.free)))
-    basis[fit.free] = fit.fisher.white_basis * np.maximum(fit.widths.mean(axis=1),
-                                                          sampler["box_floor"])
+    basis = scaled_basis(fit.free, fit.fisher.white_basis, fit.widths, sampler["box_floor"])
     fixed = {10: 0.0, 11: 0.0} if args.model == "vacuum" else {}
     box = initial_box(fit.theta, basis, fit.free, priors, limits, fixed)
     if args.final_box:

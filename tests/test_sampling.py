@@ -302,7 +302,7 @@ def test_marginal_on_grid_of_analytic_densities():
     integral is sqrt(2 pi) and the 5/50/95% points -1.645, 0, 1.645; for Z = 2x on [0, 1]
     (exactly linear, so exact) the p-quantile is sqrt(p); equal errors e on a flat Z combine
     to e sqrt(sum w^2) / sum w. Trapezoid end weights counted twice, the other root of the
-    quadratic, or errors added linearly fail it."""
+    quadratic, or errors added linearly fail it; an unsorted grid is refused."""
     x = np.linspace(-8.0, 8.0, 321)
     ln_int, _, q = marginal_on_grid(x, -0.5 * x**2 + 3.0, np.zeros_like(x))
     assert ln_int == pytest.approx(3.0 + 0.5 * np.log(2.0 * np.pi), abs=1e-4)
@@ -318,6 +318,8 @@ def test_marginal_on_grid_of_analytic_densities():
     assert ln_int == pytest.approx(-2.0 + np.log(10.0), abs=1e-12)
     assert err == pytest.approx(0.3 * np.sqrt(np.sum(w**2)) / 10.0, rel=1e-12)
     assert q == pytest.approx([0.5, 5.0, 9.5], abs=1e-12)
+    with pytest.raises(ValueError, match="strictly increasing"):  # an unsorted grid
+        marginal_on_grid([0.0, 2.0, 1.0], np.zeros(3), np.zeros(3))
 
 
 def test_prior_without_fit_or_bounds_names_the_key():

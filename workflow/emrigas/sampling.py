@@ -140,15 +140,23 @@ class Box:
         return lo, hi
 
 
+def scaled_basis(white, whitening_basis, line_width, box_floor):
+    """The basis (12 x n) of a box over the parameter indices ``white``: the fit's whitened
+    directions, each scaled to its line width (mean of its two sides) but not below
+    ``box_floor`` (along a curved degeneracy the posterior reaches beyond its straight-line
+    width)."""
+    basis = np.zeros((len(PARAMETERS), len(white)))
+    basis[list(white)] = whitening_basis * np.maximum(np.mean(line_width, axis=1), box_floor)
+    return basis
+
+
 def fit_box_basis(fit, box_floor):
     """(best fit, injection, whitened parameter indices, basis 12 x n, Fisher sigma) of a
-    ``fit_{model}.nc`` dataset: its whitened directions, each scaled to its line width but
-    not below ``box_floor`` (along a curved degeneracy the posterior reaches beyond its
-    straight-line width). The box of every posterior (``sampling.initial_box``)."""
+    ``fit_{model}.nc`` dataset (``scaled_basis``). The box of every posterior
+    (``sampling.initial_box``)."""
     white = [PARAMETERS.index(p) for p in fit["parameter"].values]
-    scale = np.maximum(fit["line_width"].values.mean(axis=1), box_floor)
-    basis = np.zeros((len(PARAMETERS), len(white)))
-    basis[white] = fit["whitening_basis"].values * scale
+    basis = scaled_basis(white, fit["whitening_basis"].values, fit["line_width"].values,
+                         box_floor)
     sigma = np.full(len(PARAMETERS), np.nan)
     sigma[white] = fit["sigma"].values
     return fit["theta_best"].values, fit["theta_injection"].values, white, basis, sigma
@@ -389,6 +397,9 @@ def marginal_on_grid(x, ln_z, ln_z_err, probs=(0.05, 0.5, 0.95)):
     is quadratic in each interval. Returns (ln int Z dx, its error from the independent errors
     of the ln Z(x_k), the x at each of ``probs``)."""
     x, ln_z, err = (np.asarray(v, float) for v in (x, ln_z, ln_z_err))
+    if x.size < 2 or not (x.shape == ln_z.shape == err.shape and np.all(np.diff(x) > 0)):
+        raise ValueError("marginal_on_grid: need >= 2 strictly increasing grid values, each "
+                         "with its ln Z and error")
     z = np.exp(ln_z - ln_z.max())
     half = 0.5 * np.diff(x)
     w = np.concatenate([half, [0.0]]) + np.concatenate([[0.0], half])  # trapezoid weights
