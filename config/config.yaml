@@ -186,8 +186,12 @@ sampler:
   # eight posteriors took 12 full rounds after their pilots instead of 19, 3.92 million calls
   # instead of 6.09, and all were contained instead of 7. Rescaling only: whitening by the
   # pilot's full covariance (a Cholesky factor) left two touching after 4 rounds.
-  edge: {share: 0.01, band: 0.02, widen: 3.0, max_rounds: 4, pilot_nlive: 60, pilot_widen: 3.0,
-         pilot_rescale: true}
+  # peak_share: a bound also moves where the posterior's density in its band exceeds 2% of
+  # the marginal's peak. The mass test alone missed a heavy tail: case2_analytic's posterior
+  # at n = 4 held 30% of its mass beyond |z10| = 8 (the box's bound), 0.7% in the band, at a
+  # density 15% of the peak (benchmarks/n_marginal.py's slices; 2026-12-19).
+  edge: {share: 0.01, peak_share: 0.02, band: 0.02, widen: 3.0, max_rounds: 4, pilot_nlive: 60,
+         pilot_widen: 3.0, pilot_rescale: true}
   # The uniform A, n prior that ln B(torque : vacuum) is quoted for (the boxes sampled are
   # narrower; inference.csv gives ln B for both, and ln B scales as -ln(Delta A Delta n)).
   # A: the paper's disks have Type I amplitudes A_I = 6.7e-5 (case 1) to 2.0e-3 (case 3);

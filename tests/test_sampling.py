@@ -206,6 +206,55 @@ def test_periodic_peak_on_the_wrap(tmp_path):
     assert not rounds[-1]["touched"]
 
 
+def test_whitened_azimuth_is_held_to_one_period(tmp_path):
+    """A broad von Mises peak in phi_K (kappa = 1) sampled in a whitened box of +-8 rad: the
+    likelihood repeats every 2 pi, so without a limit the box holds 2.5 periods and ln Z
+    counts the copies (+0.94). The box must cut phi_K to one period about the best fit
+    (-inf just beyond pi, finite just inside) and ln int L must be one period's."""
+    kappa = 1.0
+    mu = np.full(12, 0.5)
+    mu[INDEX["phi_K"]] = 0.0
+    cov = np.diag(np.full(12, 0.01))
+    cov[INDEX["phi_K"], INDEX["phi_K"]] = 1.0
+    gauss = Gaussian(np.delete(mu, INDEX["phi_K"]), np.delete(np.delete(cov, 9, 0), 9, 1))
+    like = WrappedPeak(gauss, kappa)
+    box = _box(mu, cov, 8.0, {}, LIMITS)
+    post = Posterior(like, box)
+    k = int(np.argmax(np.abs(box.basis[INDEX["phi_K"]])))
+    step = np.zeros(len(box.coordinates))
+    for edge_rad, finite in ((np.pi - 1e-6, True), (np.pi + 1e-6, False)):
+        step[k] = edge_rad / box.basis[INDEX["phi_K"], k]
+        assert np.isfinite(post.loglike(step)) == finite
+    res, box, rounds = sample_with_edge_test(like, box, mu, SETTINGS, EDGE, LIMITS, tmp_path,
+                                             {"test": "one period"}, seed=3)
+    expect = gauss.log_integral + np.log(TWO_PI * i0e(kappa))
+    assert abs(res["logz"][-1] + box.log_volume - expect) < 3 * res["logzerr"][-1]
+
+
+def test_edge_test_sees_a_heavy_tail_cut_by_the_box():
+    """70% N(0, 1) + 30% N(0, 10^2) cut at +-8 (13% of its mass beyond the bounds) has only
+    0.3% of the mass within 2% of the box width of each bound: the mass test (share 1%)
+    misses it. Its density there is 3% of the peak, so peak_share = 2% must flag both bounds;
+    a N(0, 1) in the same box must not be flagged (a density compared with the wrong bin, or
+    with the mean instead of the peak, fails one of the two)."""
+    rng = np.random.default_rng(11)
+    n = len(PARAMETERS)
+    box = _box(np.zeros(n), np.eye(n), 8.0)
+    m = 400_000
+    broad = rng.uniform(size=m) < 0.3
+    x = np.zeros((m, len(box.coordinates)))
+    x[:, 0] = np.where(broad, 10.0, 1.0) * rng.standard_normal(m)
+    x = x[np.abs(x[:, 0]) < 8.0]
+    w = np.full(x.shape[0], 1.0 / x.shape[0])
+    fr = edge_fractions(x, w, box, 0.02)
+    assert max(fr[0][0], fr[1][0]) < 0.01
+    assert touching(box, fr, 0.01) == []
+    assert [(c, side) for c, side, _ in touching(box, fr, 0.01, 0.02)] == [("z0", "lower"),
+                                                                         ("z0", "upper")]
+    x[:, 0] = np.clip(rng.standard_normal(x.shape[0]), -7.9, 7.9)
+    assert touching(box, edge_fractions(x, w, box, 0.02), 0.01, 0.02) == []
+
+
 def test_equal_weight_samples_match_the_weighted_ones(tmp_path):
     """Mean, sd and quantiles of the equal-weight resample agree with the weighted raw
     samples (a resampling with the wrong weights, e.g. unnormalised logwt or the last

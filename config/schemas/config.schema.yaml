@@ -134,6 +134,8 @@ properties:
         properties:
           share: {type: number, exclusiveMinimum: 0, exclusiveMaximum: 1, default: 0.01,
                   description: "posterior mass near a soft bound that makes the bound move"}
+          peak_share: {type: number, exclusiveMinimum: 0, exclusiveMaximum: 1,
+                       description: "a soft bound also moves where the posterior's density within band of it exceeds this fraction of the marginal's peak density (a heavy tail cut by the box); absent: mass test only"}
           band: {type: number, exclusiveMinimum: 0, maximum: 0.25, default: 0.02,
                  description: "'near': within this fraction of the box width"}
           widen: {type: number, exclusiveMinimum: 1, maximum: 100, default: 2.0,

@@ -27,7 +27,8 @@ the box's thin directions along the pilot's noise, and two of the eight default 
 still touched after four rounds.
 
 **Edge test** (``sample_with_edge_test``). After a run, a coordinate whose posterior puts more
-than ``share`` of its mass within ``band`` x (box width) of a soft bound has that bound moved
+than ``share`` of its mass within ``band`` x (box width) of a soft bound, or (``peak_share``) a
+density there above peak_share x its marginal's peak, has that bound moved
 ``widen`` times further from the best fit, and the run is repeated in the new box, for at
 most ``max_rounds`` rounds. Every round's box, edge fractions, ln Z and cost are kept; a
 posterior still touching after the last round is flagged (``contained = False``).
@@ -193,29 +194,44 @@ def initial_box(center, basis, white, spec, limits, fixed=None):
             ha, hb = a <= p_lo, b >= p_hi
             a, b = max(a, p_lo), min(b, p_hi)
         lo.append(a), hi.append(b), hard_lo.append(ha), hard_hi.append(hb)
-    lim = tuple((n, float(a), float(b)) for n, (a, b) in limits.items() if n not in PERIODIC)
     theta0 = np.asarray(center, float).copy()
     for i, v in fixed.items():
         theta0[i] = v
+    lim = tuple((n, float(a), float(b)) for n, (a, b) in limits.items() if n not in PERIODIC)
+    # a whitened azimuth cannot wrap: one period about the best fit, or a wide box would hold
+    # the posterior's copies 2 pi apart and count them in ln Z
+    lim += tuple((PARAMETERS[i], float(theta0[i] - np.pi), float(theta0[i] + np.pi))
+                 for i in white if PARAMETERS[i] in PERIODIC)
     return Box(theta0, np.asarray(basis, float), white, direct, np.array(lo, float),
                np.array(hi, float), np.array(hard_lo), np.array(hard_hi),
                tuple(sorted(fixed.items())), lim)
 
 
 def edge_fractions(x, weights, box, band):
-    """(lower, upper): per sampling coordinate, the posterior mass within band x (box width)
-    of each bound; ``x`` are samples of the coordinates, ``weights`` sum to 1."""
+    """(lower, upper, peak): per sampling coordinate, the posterior mass within band x (box
+    width) of each bound, and the mass of the densest of the 1 / band bins of that width (the
+    marginal's peak on the same scale); ``x`` are samples of the coordinates, ``weights`` sum
+    to 1."""
     width = box.upper - box.lower
-    return weights @ (x - box.lower < band * width), weights @ (box.upper - x < band * width)
+    bins = max(int(round(1.0 / band)), 1)
+    peak = np.array([np.histogram(x[:, k], bins=bins, range=(box.lower[k], box.upper[k]),
+                                  weights=weights)[0].max() for k in range(x.shape[1])])
+    return (weights @ (x - box.lower < band * width), weights @ (box.upper - x < band * width),
+            peak)
 
 
-def touching(box, fractions, share):
-    """[(coordinate, 'lower'|'upper', fraction)] of soft bounds holding more than share."""
+def touching(box, fractions, share, peak_share=None):
+    """[(coordinate, 'lower'|'upper', fraction)] of soft bounds holding more than ``share`` of
+    the mass in their band, or (``peak_share``) a density there above peak_share x the
+    marginal's peak: a heavy tail cut by the box can hold much mass beyond a bound and little
+    in its band (case2_analytic at n = 4: 30% beyond, 0.7% in the band, density 15% of
+    the peak)."""
     out = []
+    peak = fractions[2] if peak_share else None
     for k, name in enumerate(box.coordinates):
         for side, frac, hard in (("lower", fractions[0][k], box.hard_lower[k]),
                                  ("upper", fractions[1][k], box.hard_upper[k])):
-            if not hard and frac > share:
+            if not hard and (frac > share or (peak_share and frac > peak_share * peak[k])):
                 out.append((name, side, float(frac)))
     return out
 
@@ -505,7 +521,7 @@ def sample_with_edge_test(like, box, center, settings, edge, limits, checkpoint_
             log.info("round %d prior %s: [%.12g, %.12g]", k, name, a, b)
         res, info = run(post, settings, ck, seed, checkpoint_every, log)
         frac = edge_fractions(res["samples"], weights_of(res), box, edge["band"])
-        touched = touching(box, frac, edge["share"])
+        touched = touching(box, frac, edge["share"], edge.get("peak_share"))
         rounds.append({"box": box, "fractions": frac, "touched": touched, "checkpoint": ck,
                        "logz": float(res["logz"][-1]), "logzerr": float(res["logzerr"][-1]),
                        **info})
