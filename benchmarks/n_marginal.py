@@ -5,8 +5,8 @@ The 12-parameter posterior is p(n, theta' | d) with theta' the other eleven para
 p(n | d) is proportional to Z(n) = int L(n, theta') dtheta' (the prior is uniform in theta in
 every box here, and uniform in n over the reference prior). At each n of the grid this script
 fits theta' (n held), builds the 11-parameter box from that fit's Fisher matrix as the
-workflow does and samples it with the workflow's whole procedure (pilot, edge test,
-``sampling.sample_with_edge_test``), so ln Z(n) = ln int L dtheta' comes with its nested
+workflow does and samples it with the workflow's whole procedure (pilot, edge test:
+``slices.sample_slices`` on that one node), so ln Z(n) = ln int L dtheta' comes with its nested
 sampling error. Then
 
     ln int L dtheta (12 parameters) = ln int Z(n) dn     (trapezoid rule on the grid)
@@ -22,8 +22,8 @@ not converged.
 Run: `python benchmarks/n_marginal.py [--case case2_analytic] [--n 0:10:0.5]
 [--processes 2] [--repeat 2]`. The case's injection and fits are computed in memory (no
 results/ needed). Prints JSON: per grid point the profile ln L (the fit's), ln Z(n) with its
-error, the posterior mean and sd of A at that n, calls, rounds, whether the last round still
-touched its box, and the coordinates in which the fit at that n lies outside the 12-parameter
+error, the posterior mean and sd of A at that n, calls, rounds, whether its last round was
+contained, and the coordinates in which the fit at that n lies outside the 12-parameter
 sampler's final box (coordinate, value, bounds: where that box cuts the ridge); then the
 grid's and the 12-parameter sampler's ln int L dtheta, n quantiles and calls, and the n range
 of that box.
@@ -82,58 +82,42 @@ def _setup(case_name):
     STATE.update(cfg=cfg, like=like, limits=limits, priors=priors, explicit=explicit, fit=fit)
 
 
-def _sample(fit, fixed, seed, label):
-    """The workflow's procedure (pilot, edge test) in the box of ``fit``; returns a summary."""
-    from emrigas.parameters import PARAMETERS
-    from emrigas.sampling import (initial_box, sample_with_edge_test, scaled_basis,
-                                  weights_of)
-
+def _settings():
+    """The sampler settings of config/config.yaml's sampler section."""
     sampler = STATE["cfg"]["sampler"]
-    basis = scaled_basis(fit.free, fit.fisher.white_basis, fit.widths, sampler["box_floor"])
-    box = initial_box(fit.theta, basis, fit.free, STATE["priors"], STATE["limits"], fixed)
-    settings = {k: sampler[k] for k in ("nlive", "bound", "sample", "dlogz", "walks")
-                if k in sampler}
-    t0 = time.perf_counter()
-    with tempfile.TemporaryDirectory() as tmp:
-        res, run_box, rounds = sample_with_edge_test(
-            STATE["like"].fast, box, fit.theta, settings, sampler["edge"], STATE["limits"], tmp,
-            {"benchmark": label}, seed=seed, checkpoint_every=1e9)
-    n_index, a_index = PARAMETERS.index("n"), PARAMETERS.index("A")
-    theta, w = run_box.theta(res["samples"]), weights_of(res)
-    a_mean = w @ theta[:, a_index]
-    return {"ln_int_L": float(res["logz"][-1] + run_box.log_volume),
-            "A_mean": float(a_mean), "A_sd": float(np.sqrt(w @ (theta[:, a_index] - a_mean) ** 2)),
-            "error": float(res["logzerr"][-1]),
-            "calls": int(sum(r["n_likelihood_calls"] for r in rounds)), "rounds": len(rounds),
-            "touched": [list(t) for t in rounds[-1]["touched"]],
-            "wall_s": time.perf_counter() - t0,
-            "n_samples": theta[:, n_index], "weights": w,
-            "box": run_box, "theta_fit": fit.theta}
+    return {k: sampler[k] for k in ("nlive", "bound", "sample", "dlogz", "walks") if k in sampler}
+
+
+def _a_moments(theta, weights):
+    """(mean, sd) of A over weighted 12-vectors."""
+    from emrigas.parameters import INDEX
+
+    a = theta[:, INDEX["A"]]
+    mean = weights @ a
+    return float(mean), float(np.sqrt(weights @ (a - mean) ** 2))
 
 
 def at_fixed_n(task):
-    """ln Z(n) at one grid point: the fit with n held there, then the 11-parameter box."""
-    from emrigas.fisher import FisherError, fit_model
-    from emrigas.parameters import PARAMETERS
+    """ln Z(n) at one grid point: the fit with n held there, then the 11-parameter box
+    (``slices.sample_slices`` on this one node)."""
+    from emrigas.slices import case_fit_at, sample_slices
 
     n, seed, neighbour = task
-    n_index = PARAMETERS.index("n")
-    starts = []
-    for label, theta in (("12-parameter fit", STATE["fit"].theta), ("nearest grid fit", neighbour)):
-        if theta is not None:
-            start = np.array(theta, float)
-            start[n_index] = n
-            starts.append((label + " moved to this n", start))
-    try:
-        fit = fit_model(STATE["like"], "torque", starts, STATE["explicit"] + ["n"],
-                        STATE["limits"])
-    except FisherError as err:  # reported, and left out of the quadrature
-        return {"n": float(n), "seed": seed, "failed": str(err)}
-    out = _sample(fit, {n_index: float(n)}, seed, f"n={n}")
-    for key in ("n_samples", "weights", "box"):
-        del out[key]
-    out["theta_fit"] = out["theta_fit"].tolist()
-    return {"n": float(n), "seed": seed, "profile_lnL": float(fit.lnl), **out}
+    sampler = STATE["cfg"]["sampler"]
+    fit_at = case_fit_at(STATE["like"], STATE["explicit"], STATE["limits"], sampler["box_floor"])
+    start = STATE["fit"].theta if neighbour is None else np.asarray(neighbour, float)
+    t0 = time.perf_counter()
+    with tempfile.TemporaryDirectory() as tmp:
+        s, = sample_slices(STATE["like"].fast, fit_at, [n], start, STATE["priors"],
+                           STATE["limits"], _settings(), sampler["edge"], tmp,
+                           {"benchmark": f"n={n}"}, seed=seed)
+    if s.status != "sampled":  # reported, and left out of the quadrature
+        return {"n": float(n), "seed": seed, "failed": s.message}
+    a_mean, a_sd = _a_moments(s.theta, s.weights)
+    return {"n": float(n), "seed": seed, "profile_lnL": s.profile_lnl, "ln_int_L": s.ln_int_l,
+            "error": s.error, "A_mean": a_mean, "A_sd": a_sd, "calls": s.calls,
+            "rounds": s.rounds, "contained": s.contained,
+            "wall_s": time.perf_counter() - t0, "theta_fit": s.theta_fit.tolist()}
 
 
 def at_fixed_n_retried(pool, task, first_error):
@@ -141,13 +125,6 @@ def at_fixed_n_retried(pool, task, first_error):
     out = pool.submit(at_fixed_n, task).result()
     out["first_attempt_failed"] = first_error
     return out
-
-
-def box_coordinates(box, theta):
-    """The sampling coordinates x of ``theta`` in ``box`` (the inverse of ``Box.theta``)."""
-    white, direct = list(box.white), list(box.direct)
-    z = np.linalg.solve(box.basis[white, :], (theta - box.center)[white])
-    return np.concatenate([z, theta[direct]])
 
 
 def main():
@@ -189,11 +166,10 @@ def main():
                                                p["failed"])
         full = full.result()
     box = full.pop("box")
-    full.pop("theta_fit")
     full["box_n_range"] = [float(v[PARAMETERS.index("n")]) for v in box.extent()]
     for p in points:  # is the ridge at this n inside the box the 12-parameter sampler used?
         if "theta_fit" in p:
-            x = box_coordinates(box, np.array(p.pop("theta_fit")))
+            x = box.coordinates_of(np.array(p.pop("theta_fit")))
             p["fit_outside_12_parameter_box"] = [
                 [name, float(v), float(lo), float(hi)]
                 for name, v, lo, hi in zip(box.coordinates, x, box.lower, box.upper)
@@ -218,14 +194,32 @@ def main():
 
 
 def full_posterior():
-    """The 12-parameter torque posterior as the ``posterior`` rule samples it."""
+    """The 12-parameter torque posterior as the ``posterior`` rule samples it (box from the
+    torque fit, pilot, edge test)."""
     from dynesty.utils import quantile
 
-    out = _sample(STATE["fit"], {}, STATE["cfg"]["sampler"].get("seed", 0), "12 parameters")
-    out["n_quantiles_5_50_95"] = [float(v) for v in quantile(out.pop("n_samples"),
-                                                              [0.05, 0.5, 0.95],
-                                                              weights=out.pop("weights"))]
-    return out
+    from emrigas.parameters import INDEX
+    from emrigas.sampling import (initial_box, sample_with_edge_test, scaled_basis,
+                                  weights_of)
+
+    sampler, fit = STATE["cfg"]["sampler"], STATE["fit"]
+    basis = scaled_basis(fit.free, fit.fisher.white_basis, fit.widths, sampler["box_floor"])
+    box = initial_box(fit.theta, basis, fit.free, STATE["priors"], STATE["limits"])
+    t0 = time.perf_counter()
+    with tempfile.TemporaryDirectory() as tmp:
+        res, run_box, rounds = sample_with_edge_test(
+            STATE["like"].fast, box, fit.theta, _settings(), sampler["edge"], STATE["limits"],
+            tmp, {"benchmark": "12 parameters"}, seed=sampler.get("seed", 0),
+            checkpoint_every=1e9)
+    theta, w = run_box.theta(res["samples"]), weights_of(res)
+    a_mean, a_sd = _a_moments(theta, w)
+    return {"ln_int_L": float(res["logz"][-1] + run_box.log_volume),
+            "error": float(res["logzerr"][-1]), "A_mean": a_mean, "A_sd": a_sd,
+            "n_quantiles_5_50_95": [float(v) for v in quantile(theta[:, INDEX["n"]],
+                                                                [0.05, 0.5, 0.95], weights=w)],
+            "calls": int(sum(r["n_likelihood_calls"] for r in rounds)), "rounds": len(rounds),
+            "touched": [list(t) for t in rounds[-1]["touched"]],
+            "wall_s": time.perf_counter() - t0, "box": run_box}
 
 
 if __name__ == "__main__":

@@ -1,6 +1,7 @@
 """The coverage (P-P) test's statistics (emrigas.coverage), against analytic targets."""
 
 import numpy as np
+import pytest
 from scipy.stats import chi2, multivariate_normal
 
 from emrigas.coverage import truth_lnl_quantile, truth_quantiles
@@ -35,3 +36,20 @@ def test_truth_quantiles_are_the_gaussian_cdf():
     z, w = _weighted_gaussian_draws()
     truth = np.linspace(-2.0, 2.0, 12)
     assert np.allclose(truth_quantiles(z, w, truth), norm.cdf(truth), atol=0.01)
+
+
+def test_prior_draws_below_best_measures_how_much_of_the_box_the_posterior_fills():
+    """A unit Gaussian ln L in a box of +-w per coordinate: the deficit ln L(best) - ln L at
+    uniform draws is sum z^2 / 2, so its mean is m w^2 / 6; -inf outside the domain is an
+    infinite deficit (a sign slip or draws from the wrong box move the mean by orders of
+    magnitude)."""
+    from emrigas.coverage import prior_draws_below_best
+    from emrigas.sampling import initial_box
+
+    w = 3.0
+    box = initial_box(np.zeros(12), np.eye(12), list(range(12)), {"default_width_sigma": w}, {})
+    lnl = lambda t: -np.inf if t[0] > 2.9 else -0.5 * t @ t  # noqa: E731
+    below = prior_draws_below_best(box, lnl, 0.0, np.random.default_rng(1), draws=20000)
+    inside = np.isfinite(below)
+    assert np.mean(~inside) == pytest.approx(0.1 / 6, abs=0.004)
+    assert np.mean(below[inside]) == pytest.approx(12 * w * w / 6, rel=0.03)

@@ -23,11 +23,16 @@ from it, has an ln L that ranks uniformly among the posterior's,
 A wrong likelihood or noise model (a mis-scaled PSD, a biased fast ln L) moves v away from
 uniform; a sampler that settles in a region of the right ln L but misses the truth's leaves v
 uniform while the parameters' u fail.
+
+A second diagnostic says how hard the search is: ln L at uniform draws from the prior, below
+the posterior's best sample (``prior_draws_below_best``). If almost no draw comes within a
+typical posterior point's distance of the best (chi^2_12 / 2 = 6 +- 2.4), the posterior fills
+a tiny share of the box and a sampler must find it among the likelihood's secondary maxima.
 """
 
 import numpy as np
 
-from .parameters import PARAMETERS, in_domain
+from .parameters import in_domain
 
 
 def draw_injection(box, rng, valid, max_tries=10000):
@@ -62,6 +67,13 @@ def truth_lnl_quantile(logl, weights, lnl_truth):
     likelihood is the data's; module docstring)."""
     w = np.asarray(weights, float) / np.sum(weights)
     return float(np.sum(w[np.asarray(logl) < lnl_truth]))
+
+
+def prior_draws_below_best(box, like, lnl_best, rng, draws=2000):
+    """ln L(best) - ln L at ``draws`` uniform points of the box's sampling coordinates (inf
+    where ln L is -inf)."""
+    x = box.lower + rng.uniform(size=(draws, box.lower.size)) * (box.upper - box.lower)
+    return np.array([lnl_best - like(t) for t in box.theta(x)])
 
 
 def pp_band(n, x, level=0.9):

@@ -104,6 +104,17 @@ class Box:
         out[:, list(self.direct)] = x[:, nw:]
         return out
 
+    def coordinates_of(self, theta):
+        """The sampling coordinates x of a 12-vector theta (the inverse of ``theta``)."""
+        white = list(self.white)
+        z = np.linalg.solve(self.basis[white, :], (np.asarray(theta) - self.center)[white])
+        return np.concatenate([z, np.asarray(theta)[list(self.direct)]])
+
+    def contains(self, theta):
+        """theta inside the box and its limits (the support of the box's prior)."""
+        x = self.coordinates_of(theta)
+        return bool(np.all((x >= self.lower) & (x <= self.upper))) and self.inside_limits(theta)
+
     def inside_limits(self, theta):
         return all(lo <= theta[PARAMETERS.index(name)] <= hi for name, lo, hi in self.limits)
 

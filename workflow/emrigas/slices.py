@@ -30,7 +30,6 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from .fisher import FisherError, fit_model
 from .parameters import INDEX
 from .sampling import (initial_box, marginal_on_grid, sample_with_edge_test, scaled_basis,
                        weights_of)
@@ -39,34 +38,53 @@ N = INDEX["n"]
 
 
 class InsideBox:
-    """ln L restricted to a box's support (ln L = -inf outside it): the coverage test's prior
-    for slices sampled in boxes of their own. Picklable."""
+    """ln L restricted to a box's support (``sampling.Box.contains``; -inf outside): the
+    coverage test's prior for slices sampled in boxes of their own. Picklable."""
 
     def __init__(self, like, box):
-        self.like = like
-        white = list(box.white)
-        self.center, self.white, self.direct = box.center, white, list(box.direct)
-        self.inverse = np.linalg.inv(box.basis[white, :])
-        self.lower, self.upper = box.lower, box.upper
-        self.limits = box.limits
-
-    def coordinates(self, theta):
-        """The box's sampling coordinates x of theta (the inverse of ``Box.theta``)."""
-        z = self.inverse @ (theta - self.center)[self.white]
-        return np.concatenate([z, theta[self.direct]])
-
-    def inside(self, theta):
-        x = self.coordinates(theta)
-        return bool(np.all((x >= self.lower) & (x <= self.upper)))
+        self.like, self.box = like, box
 
     def __call__(self, theta):
-        return self.like(theta) if self.inside(theta) else -np.inf
+        return self.like(theta) if self.box.contains(theta) else -np.inf
+
+
+@dataclass
+class SliceFit:
+    """The maximum of ln L at one n: theta (12-vector, n held), ln L there, the parameter
+    indices of its box's whitened coordinates and the box's basis (12 x len(free), as
+    ``sampling.scaled_basis``)."""
+
+    theta: np.ndarray
+    lnl: float
+    free: list
+    basis: np.ndarray
+
+
+class SliceFitError(RuntimeError):
+    """No fit at this n from any start."""
+
+
+def case_fit_at(case_like, explicit, limits, box_floor):
+    """``fit_at(n, starts)`` for ``sample_slices``: the torque model's fit
+    (``fisher.fit_model``) with n held at n from each (label, theta) of ``starts``, and the box
+    basis of its Fisher matrix and line widths."""
+    from .fisher import FisherError, fit_model
+
+    def fit_at(n, starts):
+        try:
+            fit = fit_model(case_like, "torque", starts, list(explicit) + ["n"], limits)
+        except FisherError as err:
+            raise SliceFitError(str(err)) from None
+        return SliceFit(fit.theta, float(fit.lnl), fit.free,
+                        scaled_basis(fit.free, fit.fisher.white_basis, fit.widths, box_floor))
+    return fit_at
 
 
 @dataclass
 class Slice:
-    """One node: n, the fit with n held (None if it failed), ln I = ln int L dtheta' over the
-    slice and its error, the slice's samples (12-vectors) with their weights, its rounds."""
+    """One node: n, why it holds what it holds, the fit's ln L, ln I = ln int L dtheta' over
+    the slice and its error, the slice's samples (12-vectors) with their weights and ln L,
+    its cost and whether its last round was contained."""
 
     n: float
     status: str  # 'sampled', 'fit failed' or 'outside the support'
@@ -84,7 +102,7 @@ class Slice:
 
 
 def node_order(nodes, n_start):
-    """Indices of ``nodes`` from the one nearest n_start outward, alternating sides; each node
+    """Indices of ``nodes`` from the one nearest n_start outward, alternating sides: each node
     after the first has its neighbour towards n_start done before it."""
     nodes = np.asarray(nodes, float)
     first = int(np.argmin(np.abs(nodes - n_start)))
@@ -102,52 +120,50 @@ def node_order(nodes, n_start):
 def support_fraction(box, support, rng, draws=2000):
     """The fraction of ``draws`` uniform points of a slice's box inside ``support``."""
     x = box.lower + rng.uniform(size=(draws, box.lower.size)) * (box.upper - box.lower)
-    return float(np.mean([support.inside(t) for t in box.theta(x)]))
+    return float(np.mean([support.contains(t) for t in box.theta(x)]))
 
 
-def sample_slices(case_like, nodes, start, explicit, limits, priors, box_floor, settings, edge,
-                  checkpoint_dir, identity, seed=0, support=None, log=None):
-    """``Slice`` at each of ``nodes`` (values of n): the fit with n held, started from
-    ``start`` (12-vector) and from the neighbouring node's fit, each moved to the node; the
-    box of that fit (``sampling.initial_box`` with ``priors``, n fixed); the posterior by
-    ``sampling.sample_with_edge_test``. ``explicit``: parameters with explicit prior bounds
-    (kept out of the fits). ``support`` (a ``sampling.Box``): ln L is -inf outside it, and a slice
-    whose box has none of its 2000 test points inside has I = 0 ('outside the support')."""
+def sample_slices(lnl, fit_at, nodes, start, priors, limits, settings, edge, checkpoint_dir,
+                  identity, seed=0, support=None, log=None):
+    """``Slice`` at each of ``nodes`` (values of n), in ``node_order`` from ``start``'s n:
+    ``fit_at(n, starts)`` (a ``SliceFit``; ``case_fit_at``) from ``start`` (12-vector) and
+    from the nearest node already fitted, each moved to the node; that fit's box
+    (``sampling.initial_box`` with ``priors``, n fixed); the posterior of ``lnl`` in it by
+    ``sampling.sample_with_edge_test`` with a seed of its own (``seed`` * 1009 + node index:
+    the slices' ln Z errors are independent, as ``sampling.marginal_on_grid`` assumes).
+    ``support`` (a ``sampling.Box``): ln L is -inf outside
+    it, and a slice whose box has none of 2000 test points inside has I = 0."""
     log = log or logging.getLogger(__name__)
     rng = np.random.default_rng([seed, 7])
     slices = [None] * len(nodes)
-    like = case_like.fast if support is None else InsideBox(case_like.fast, support)
-    support = None if support is None else like
+    like = lnl if support is None else InsideBox(lnl, support)
     for k in node_order(nodes, start[N]):
         n = float(nodes[k])
         near = [s for s in slices if s is not None and s.theta_fit is not None]
-        starts = [("the start moved to this n", start)]
+        starts = [("the start", start)]
         if near:
             nb = min(near, key=lambda s: abs(s.n - n))
-            starts.insert(0, (f"the fit at n = {nb.n:.4g} moved to this n", nb.theta_fit))
+            starts.insert(0, (f"the fit at n = {nb.n:.4g}", nb.theta_fit))
         moved = []
         for label, theta in starts:
             theta = np.array(theta, float)
             theta[N] = n
-            moved.append((label, theta))
+            moved.append((label + " moved to this n", theta))
         try:
-            fit = fit_model(case_like, "torque", moved, list(explicit) + ["n"], limits)
-        except FisherError as err:
-            log.warning("slice n = %.4g: %s; left out (I = 0)", n, err)
+            fit = fit_at(n, moved)
+        except SliceFitError as err:
+            log.warning("slice n = %.4g: %s; left out", n, err)
             slices[k] = Slice(n, "fit failed", message=str(err))
             continue
-        basis = scaled_basis(fit.free, fit.fisher.white_basis, fit.widths, box_floor)
-        box = initial_box(fit.theta, basis, fit.free, priors, limits, {N: n})
-        if support is not None:
-            frac = support_fraction(box, support, rng)
-            if frac == 0.0:
-                log.info("slice n = %.4g: its box lies outside the prior's support; I = 0", n)
-                slices[k] = Slice(n, "outside the support", profile_lnl=fit.lnl,
-                                  theta_fit=fit.theta)
-                continue
+        box = initial_box(fit.theta, fit.basis, fit.free, priors, limits, {N: n})
+        if support is not None and support_fraction(box, support, rng) == 0.0:
+            log.info("slice n = %.4g: its box lies outside the prior's support; I = 0", n)
+            slices[k] = Slice(n, "outside the support", profile_lnl=fit.lnl,
+                              theta_fit=fit.theta)
+            continue
         res, run_box, rounds = sample_with_edge_test(
             like, box, fit.theta, settings, edge, limits, checkpoint_dir,
-            dict(identity, n=n), seed=seed, checkpoint_every=1e9, log=log)
+            dict(identity, n=n), seed=seed * 1009 + k, checkpoint_every=1e9, log=log)
         s = Slice(n, "sampled", profile_lnl=float(fit.lnl),
                   ln_int_l=float(res["logz"][-1] + run_box.log_volume),
                   error=float(res["logzerr"][-1]), theta=run_box.theta(res["samples"]),

@@ -8,8 +8,8 @@ import os
 import numpy as np
 import xarray as xr
 
-from emrigas.coverage import (draw_injection, truth_lnl_quantile, truth_quantiles,
-                             valid_template)
+from emrigas.coverage import (draw_injection, prior_draws_below_best, truth_lnl_quantile,
+                             truth_quantiles, valid_template)
 from emrigas.heterodyne import noise_dataset, noise_terms
 from emrigas.io import rule_logging, write_netcdf
 from emrigas.likelihood import case_likelihood, case_likelihood_from_files
@@ -61,6 +61,8 @@ theta = box.theta(res["samples"])
 u = truth_quantiles(theta, weights_of(res), truth)
 lnl_truth = like.fast(truth)
 v = truth_lnl_quantile(res["logl"], weights_of(res), lnl_truth)
+below = prior_draws_below_best(box, like.fast, float(np.max(res["logl"])),
+                               np.random.default_rng([cov["seed"], index, 1]))
 ds = posterior_dataset(res, box, rounds, truth, center, fisher_sigma, settings, edge,
                        {"case": sm.params.case_name, "injection_index": index,
                         "noise_seed": noise_seed, "snr_optimal": snr,
@@ -71,14 +73,21 @@ ds["truth_lnl"] = ((), lnl_truth, {"units": "1", "long_name": "fast ln L at the 
 ds["truth_lnl_quantile"] = ((), v, {"units": "1", "long_name":
                             "posterior mass with ln L below the truth's (uniform if the "
                             "likelihood is the data's)"})
+ds["prior_draw_lnl_below_best"] = ("prior_draw", below, {
+    "units": "1", "long_name": "ln L of the best posterior sample minus ln L at uniform draws "
+    "from the prior (inf: outside the template's domain)"})
+ds["prior_draw"] = ("prior_draw", np.arange(below.size), {"units": "1"})
 log.info("quantiles of the truth: %s; ln L(truth) %.3f, %.2f below the best sample, above "
          "%.3f of the posterior mass", dict(zip(PARAMETERS, np.round(u, 3).tolist())),
          lnl_truth, np.max(res["logl"]) - lnl_truth, v)
+log.info("ln L at %d prior draws: median %.4g below the best sample; %.4f of them within 12 "
+         "of it", below.size, np.median(below), np.mean(below < 12.0))
 write_netcdf(ds, sm.output.injection, config={"coverage": cov, "case": base_case,
                                               "sampler": settings, "waveform": sm.params.waveform,
                                               "heterodyne": het},
              inputs={"fit": sm.input.fit, "trajectory": sm.input.trajectory,
                      "distance": sm.input.distance},
-             allow_nonfinite=("raw_logl", "raw_logwt", "fisher_sigma"))
+             allow_nonfinite=("raw_logl", "raw_logwt", "fisher_sigma",
+                              "prior_draw_lnl_below_best"))
 for r in rounds:
     os.remove(r["checkpoint"])

@@ -14,7 +14,7 @@ from emrigas.plotting import pp_figure, save_figure
 sm = snakemake  # noqa: F821
 log = rule_logging(sm)
 
-quantiles, lnl_quantiles, truths, snr, calls = [], [], [], [], []
+quantiles, lnl_quantiles, truths, snr, calls, below = [], [], [], [], [], []
 for path in sm.input.injections:
     with xr.open_dataset(path) as ds:
         names = [str(n) for n in ds["parameter"].values]
@@ -23,17 +23,27 @@ for path in sm.input.injections:
         truths.append(ds["injection"].values)
         snr.append(ds.attrs["snr_optimal"])
         calls.append(int(ds["round_calls"].values.sum()))
+        below.append(ds["prior_draw_lnl_below_best"].values)
 q, v = np.array(quantiles), np.array(lnl_quantiles)
 p, combined = ks_pvalues(q)
 p_lnl = float(ks_pvalues(v[:, None])[0][0])
 log.info("%d injections; KS p-values %s; combined (Fisher) %.4f; ln L of the truth "
          "(diagnostic) %.4f", q.shape[0], dict(zip(names, np.round(p, 3).tolist())), combined,
          p_lnl)
+share = np.array([np.mean(b < 12.0) for b in below])
+log.info("prior draws with ln L within 12 of the best posterior sample: median share %.2g over "
+         "injections (max %.2g); median ln L deficit of a draw %.3g", np.median(share),
+         share.max(), np.median([np.median(b) for b in below]))
 ds = xr.Dataset(
     {"truth_quantile": (("injection", "parameter"), q, {"units": "1", "long_name":
                         "posterior mass below the true value"}),
      "truth": (("injection", "parameter"), np.array(truths), {"units": "see parameter_units"}),
      "snr_optimal": ("injection", snr, {"units": "1"}),
+     "prior_draws_within_12": ("injection", share, {
+         "units": "1", "long_name": "share of uniform prior draws with ln L within 12 of the "
+         "best posterior sample (how much of the box the posterior fills)"}),
+     "prior_draws_median_below": ("injection", [float(np.median(b)) for b in below], {
+         "units": "1", "long_name": "median over prior draws of ln L(best sample) - ln L"}),
      "likelihood_calls": ("injection", calls, {"units": "1"}),
      "ks_pvalue": ("parameter", p, {"units": "1", "long_name": "KS test against U[0, 1]"}),
      "truth_lnl_quantile": ("injection", v, {"units": "1", "long_name":
