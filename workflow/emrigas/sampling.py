@@ -537,8 +537,9 @@ def sample_with_edge_test(like, box, center, settings, edge, limits, checkpoint_
                        "logz": float(res["logz"][-1]), "logzerr": float(res["logzerr"][-1]),
                        **info})
         log.info("round %d: ln Z = %.3f +- %.3f, %d calls, %.0f s; bounds holding > %.3g of "
-                 "the mass: %s", k, res["logz"][-1], res["logzerr"][-1],
-                 info["n_likelihood_calls"], info["wall_time_s"], edge["share"],
+                 "the mass or a density > %s of the peak in their band (mass there): %s", k,
+                 res["logz"][-1], res["logzerr"][-1], info["n_likelihood_calls"],
+                 info["wall_time_s"], edge["share"], edge.get("peak_share", "(not tested)"),
                  touched or "none")
         if not touched or k == edge["max_rounds"]:
             return res, box, rounds
