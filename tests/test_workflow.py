@@ -323,15 +323,15 @@ def test_interrupted_posterior_resumes_exactly_and_only_its_own_checkpoint(tmp_p
         while not list(ck_dir.glob("*.pkl")) and proc.poll() is None and time.time() < deadline:
             time.sleep(0.1)
         assert list(ck_dir.glob("*.pkl")), "the job ended before writing a checkpoint"
-        time.sleep(1.0)
+        time.sleep(0.1)  # dynesty renames a complete file to *.pkl: it can be resumed now
         os.killpg(proc.pid, signal.SIGKILL)
         proc.wait()
         assert not (work / target).exists()
         _run(args + ["--unlock"], work, check=True)
 
-    ref = setup("ref", 8.0, 30000)
+    ref = setup("ref", 8.0, 60000)
     _run(args, ref, check=True)
-    work = setup("work", 8.0, 30000)
+    work = setup("work", 8.0, 60000)
     kill_after_checkpoint(work)
     _run(args + ["--rerun-incomplete"], work, check=True)
     log = (work / "logs/posterior/short_type_II_torque.log").read_text()

@@ -4,14 +4,15 @@ Over a short signal the masses, spin, r0 and A follow n along a ridge that a lin
 follow: on case2_analytic the fits at n and n +- 1/2 lie hundreds of their conditional widths
 off each other's straight line (at n < 1, thousands), so a 12-parameter sampler in a box
 about one best fit explores a piece of the ridge only. At fixed n the ridge is cut across and
-each cut is an ordinary, nearly Gaussian posterior in the other eleven parameters theta'. With
+each cut is a far less curved posterior in the other eleven parameters theta' (its sky and
+orientation angles can still have heavy tails: ``docs/physics.md`` section 14). With
 a prior uniform in theta over its support S (the reference prior of A and n, the physical
 limits, or the coverage test's box), the posterior density is L on S, so
 
     p(n | d)  is proportional to  I(n) = int_{S at n} L(n, theta') dtheta',
 
 and the 12-parameter evidence is int I(n) dn. ``sample_slices`` computes I at nodes n_k: at each
-a fit with n held (``fisher.fit_model``, started from the fit at the neighbouring node: the
+a fit with n held (``case_fit_at``, started from the fit at the neighbouring node: the
 ridge moves continuously), a box from that fit's Fisher matrix, and the workflow's whole
 sampling procedure in it (``sampling.sample_with_edge_test``): ln I(n_k) is its ln Z plus the
 box's ln volume, with its nested-sampling error. ``combine`` then gives, with I taken linear
