@@ -35,7 +35,7 @@ posterior still touching after the last round is flagged (``contained = False``)
 
 **Checkpoints.** Each round checkpoints every ``checkpoint_every`` seconds to
 ``<dir>/round<k>-<digest>.pkl``, where the digest hashes the likelihood's inputs, the sampler
-settings, the seed and the round's box. A rerun resumes only a checkpoint with its own
+settings, the seed and the round's box and limits. A rerun resumes only a checkpoint with its own
 digest, says so, and removes any other (stale) checkpoint, saying that it starts fresh. A
 resumed run gives the same samples and ln Z as an uninterrupted one with the same seed:
 dynesty restores its random state, and the call cap is what was left of it.
@@ -472,7 +472,8 @@ def _pilot(like, box, center, settings, edge, limits, checkpoint_dir, identity, 
     run_id = digest({"identity": identity, "settings": {s: pset[s] for s in SAMPLER_KEYS
                                                         if s in pset},
                      "seed": seed, "round": 0, "lower": wide.lower, "upper": wide.upper,
-                     "basis": wide.basis, "center": wide.center})
+                     "basis": wide.basis, "center": wide.center,
+                     "limits": wide.limits})
     ck = checkpoint_for(checkpoint_dir, 0, run_id, log)
     res, info = run(Posterior(like, wide), pset, ck, seed, checkpoint_every, log)
     w = weights_of(res)
@@ -526,7 +527,8 @@ def sample_with_edge_test(like, box, center, settings, edge, limits, checkpoint_
         run_id = digest({"identity": identity, "settings": {s: settings[s] for s in SAMPLER_KEYS
                                                             if s in settings},
                          "seed": seed, "round": k, "lower": box.lower, "upper": box.upper,
-                         "basis": box.basis, "center": box.center})
+                         "basis": box.basis, "center": box.center,
+                         "limits": box.limits})
         ck = checkpoint_for(checkpoint_dir, k, run_id, log)
         for name, a, b in zip(box.coordinates, box.lower, box.upper):
             log.info("round %d prior %s: [%.12g, %.12g]", k, name, a, b)
