@@ -11,9 +11,9 @@ import pytest
 from scipy.stats import norm
 
 from emrigas.parameters import INDEX, PARAMETERS
-from emrigas.sampling import initial_box, marginal_on_grid
+from emrigas.sampling import initial_box, marginal_on_grid, trapezoid_weights
 from emrigas.slices import (SliceFit, SliceFitError, cdf_on_grid, combine, node_order,
-                            sample_slices, trapezoid_weights)
+                            sample_slices)
 
 N = INDEX["n"]
 OTHERS = [i for i in range(len(PARAMETERS)) if i != N]
@@ -69,7 +69,7 @@ def test_slices_recover_the_analytic_ridge(tmp_path):
         assert np.all(s.theta[:, N] == s.n)
         assert abs(s.ln_int_l - ln_i(s.n)) < 3 * s.error + 0.05
     exact = np.array([ln_i(n) for n in nodes])
-    ln_total, err, quantiles, theta, w, _ = combine(slices)
+    ln_total, err, quantiles, theta, w = combine(slices)
     want_total, _, want_q = marginal_on_grid(nodes, exact, np.zeros(nodes.size))
     assert abs(ln_total - want_total) < 3 * err + 0.05
     # n's quantiles within 3 sd of their scatter under the slices' own ln I errors

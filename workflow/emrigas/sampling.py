@@ -417,6 +417,12 @@ def weights_of(res):
     return w / w.sum()
 
 
+def trapezoid_weights(x):
+    """The trapezoid rule's weights of the grid x (increasing)."""
+    half = 0.5 * np.diff(np.asarray(x, float))
+    return np.concatenate([half, [0.0]]) + np.concatenate([[0.0], half])
+
+
 def marginal_on_grid(x, ln_z, ln_z_err, probs=(0.05, 0.5, 0.95)):
     """One parameter's marginal from evidences at fixed values of it: ln Z(x_k) = ln int L
     dtheta' over the other parameters at each grid value x_k (increasing), with nested
@@ -429,7 +435,7 @@ def marginal_on_grid(x, ln_z, ln_z_err, probs=(0.05, 0.5, 0.95)):
                          "with its ln Z and error")
     z = np.exp(ln_z - ln_z.max())
     half = 0.5 * np.diff(x)
-    w = np.concatenate([half, [0.0]]) + np.concatenate([[0.0], half])  # trapezoid weights
+    w = trapezoid_weights(x)
     total = w @ z
     cum = np.concatenate([[0.0], np.cumsum(half * (z[1:] + z[:-1]))])
     quantiles = []

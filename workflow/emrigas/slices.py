@@ -33,7 +33,7 @@ import numpy as np
 
 from .parameters import INDEX
 from .sampling import (initial_box, marginal_on_grid, sample_with_edge_test, scaled_basis,
-                       weights_of)
+                       trapezoid_weights, weights_of)
 
 N = INDEX["n"]
 
@@ -84,8 +84,8 @@ def case_fit_at(case_like, explicit, limits, box_floor):
 @dataclass
 class Slice:
     """One node: n, why it holds what it holds, the fit's ln L, ln I = ln int L dtheta' over
-    the slice and its error, the slice's samples (12-vectors) with their weights and ln L,
-    its cost and whether its last round was contained."""
+    the slice and its error, the slice's samples (12-vectors) with their weights, its cost
+    and whether its last round was contained."""
 
     n: float
     status: str  # 'sampled', 'fit failed' or 'outside the support'
@@ -94,7 +94,6 @@ class Slice:
     error: float = 0.0
     theta: np.ndarray = None
     weights: np.ndarray = None
-    logl: np.ndarray = None
     calls: int = 0
     rounds: int = 0
     contained: bool = True
@@ -168,7 +167,7 @@ def sample_slices(lnl, fit_at, nodes, start, priors, limits, settings, edge, che
         s = Slice(n, "sampled", profile_lnl=float(fit.lnl),
                   ln_int_l=float(res["logz"][-1] + run_box.log_volume),
                   error=float(res["logzerr"][-1]), theta=run_box.theta(res["samples"]),
-                  weights=weights_of(res), logl=np.asarray(res["logl"]),
+                  weights=weights_of(res),
                   calls=int(sum(r["n_likelihood_calls"] for r in rounds)),
                   rounds=len(rounds), contained=not rounds[-1]["touched"], theta_fit=fit.theta)
         log.info("slice n = %.4g: profile ln L %.3f, ln I %.3f +- %.3f, %d calls in %d "
@@ -176,12 +175,6 @@ def sample_slices(lnl, fit_at, nodes, start, priors, limits, settings, edge, che
                  "" if s.contained else ", still touching its box")
         slices[k] = s
     return slices
-
-
-def trapezoid_weights(x):
-    """The trapezoid rule's weights of the grid x (increasing)."""
-    half = 0.5 * np.diff(np.asarray(x, float))
-    return np.concatenate([half, [0.0]]) + np.concatenate([[0.0], half])
 
 
 def cdf_on_grid(x, ln_z, value):
@@ -200,7 +193,7 @@ def cdf_on_grid(x, ln_z, value):
 
 
 def combine(slices):
-    """(ln int L dtheta, its error, n's 5/50/95% points, theta (m x 12), weights, ln L) of the
+    """(ln int L dtheta, its error, n's 5/50/95% points, theta (m x 12), weights) of the
     sampled slices: the mixture of their samples with the trapezoid weights (module
     docstring). Nodes whose fit failed are left out of the grid; nodes outside the support
     count with I = 0."""
@@ -212,7 +205,6 @@ def combine(slices):
     ln_total, err, quantiles = marginal_on_grid(x, ln_i, [s.error for s in kept])
     share = trapezoid_weights(x) * np.exp(ln_i - ln_i.max())
     share /= share.sum()
-    parts = [(s.theta, f * s.weights, s.logl) for s, f in zip(kept, share)
-             if s.status == "sampled"]
-    theta, weights, logl = (np.concatenate(v) for v in zip(*parts))
-    return ln_total, err, quantiles, theta, weights / weights.sum(), logl
+    parts = [(s.theta, f * s.weights) for s, f in zip(kept, share) if s.status == "sampled"]
+    theta, weights = (np.concatenate(v) for v in zip(*parts))
+    return ln_total, err, quantiles, theta, weights / weights.sum()
