@@ -131,15 +131,21 @@ noise:
     seeds: [1, 2, 3, 4, 5]
 
 # The opt-in coverage (P-P) test (docs/physics.md section 12): `snakemake --cores 2 coverage`
-# draws n_injections binaries uniformly from the box z in [-width_sigma, width_sigma]^12 about
-# case2_analytic's torque-model fit (case 2's binary over 0.2 yr with a power-law torque), puts
-# each in its own noise realisation and samples it with the sampler settings below. With no
-# posterior to refine them for, each injection's heterodyne keeps n_bins bins (noise.order
-# 4: 129 points; case 2 <n|h> within 0.0015 of the exact FFT after the correction).
+# draws n_injections binaries uniformly from the box about case2_analytic's torque-model fit
+# (case 2's binary over 0.2 yr with a power-law torque): each parameter but n within
+# half_width_sigma of its Fisher sigma, n over n_range (there the fit's ridge stays within 2
+# sigma of the fit in every parameter but A, which reaches -1.7 sigma at n = 2). Each is put in
+# its own noise realisation and its posterior computed in slices of fixed n, n_step apart
+# (emrigas.slices), with nlive live points per slice. With no posterior to refine them for, each
+# injection's heterodyne keeps n_bins bins (noise.order 4: 129 points; case 2 <n|h> within
+# 0.0015 of the exact FFT after the correction).
 coverage:
   case: case2_analytic
   n_injections: 100
-  width_sigma: 5.0
+  half_width_sigma: 5.0
+  n_range: [2.0, 8.0]
+  n_step: 1.0
+  nlive: 100
   seed: 2026
   n_bins: 32
 

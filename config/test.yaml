@@ -56,8 +56,14 @@ noise:
   study: {cases: [short_powerlaw], seeds: [1, 2]}
 coverage:
   case: short_powerlaw
-  n_injections: 3
-  width_sigma: 3.0
+  n_injections: 2
+  half_width_sigma: 5.0
+  n_range: [3.5, 4.5]
+  n_step: 1.0
+  support_bisections: 1
+  stop_outside: 1
+  nlive: 40
+  maxcall: 40000     # per slice and round: the tests check the plumbing, not convergence
   seed: 7
 
 # Disk-model inversion of the (A, n) posterior (paper Sec. V, Fig. 7): log-uniform priors.

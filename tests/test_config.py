@@ -121,7 +121,10 @@ INVALID = [
     ("coverage.case", "case9", ["coverage.case", "'case9' is not a case"]),
     ("coverage.case", "case2", ["coverage.case", "power_law"]),
     ("coverage.n_injections", 1, ["coverage.n_injections", ">= 2"]),
-    ("coverage.width_sigma", INF, ["coverage.width_sigma", "not a finite number"]),
+    ("coverage.half_width_sigma", INF, ["coverage.half_width_sigma", "not a finite number"]),
+    ("coverage.n_range", [6.0, 4.0], ["coverage.n_range", "increasing", "reference_prior.n"]),
+    ("coverage.n_range", [2.0, 12.0], ["coverage.n_range", "[0.0, 10.0]"]),
+    ("coverage.n_step", 7.0, ["coverage.n_step", "fewer than 2 nodes", "<= 6"]),
 ]
 
 

@@ -53,3 +53,36 @@ def test_prior_draws_below_best_measures_how_much_of_the_box_the_posterior_fills
     inside = np.isfinite(below)
     assert np.mean(~inside) == pytest.approx(0.1 / 6, abs=0.004)
     assert np.mean(below[inside]) == pytest.approx(12 * w * w / 6, rel=0.03)
+
+
+def test_coverage_box_bounds_each_parameter_about_the_fit():
+    """Each parameter within half_width x sigma of the fit, n over n_range, A over its
+    explicit bounds; an azimuth whose fit lies below 0 keeps its interval (clipped at 0 it
+    had a negative width and the draws fell outside it), one wider than the circle becomes
+    the full circle, periodic (a point 2 pi away is inside, and ``wrapped`` takes it back);
+    a NaN sigma is refused naming the parameter."""
+    from emrigas.coverage import coverage_box
+    from emrigas.parameters import INDEX, physical_limits
+
+    limits = physical_limits((0.0, 0.99), {"A": [-1e-2, 1e-2], "n": [0.0, 10.0]})
+    center = np.array([13.8, 6.9, 0.9, 15.5, 3.6, 1.4, -0.95, -0.4, 0.58, 1.84, -8e-5, 4.0])
+    sigma = np.array([2e-3, 1e-3, 2e-4, 2e-2, 0.08, 0.12, 7e-3, 0.1, 0.02, 1.5, np.nan, 2.7])
+    box = coverage_box(center, sigma, 5.0, [2.0, 8.0], limits, {"A": [-1e-3, 1e-3]})
+    lo, hi = box.extent()
+    for name in ("lnM1", "r0", "phi_S", "cos_theta_K"):
+        i = INDEX[name]
+        assert (lo[i], hi[i]) == pytest.approx((center[i] - 5 * sigma[i], center[i] + 5 * sigma[i]))
+    assert (lo[INDEX["n"]], hi[INDEX["n"]]) == (2.0, 8.0)
+    assert (lo[INDEX["A"]], hi[INDEX["A"]]) == (-1e-3, 1e-3)
+    assert hi[INDEX["phi_K"]] - lo[INDEX["phi_K"]] == pytest.approx(2 * np.pi)
+    draws = box.theta(box.lower + np.random.default_rng(0).uniform(size=(500, 12))
+                      * (box.upper - box.lower))
+    assert all(box.contains(t) for t in draws)
+    shifted = draws[0].copy()
+    shifted[INDEX["phi_K"]] += 2 * np.pi
+    assert box.contains(shifted)
+    assert box.wrapped(shifted)[INDEX["phi_K"]] == pytest.approx(draws[0][INDEX["phi_K"]])
+    shifted[INDEX["phi_S"]] += 2 * np.pi  # not the full circle: outside
+    assert not box.contains(shifted)
+    with pytest.raises(ValueError, match="'A'"):
+        coverage_box(center, sigma, 5.0, [2.0, 8.0], limits)

@@ -12,8 +12,8 @@ from scipy.stats import norm
 
 from emrigas.parameters import INDEX, PARAMETERS
 from emrigas.sampling import initial_box, marginal_on_grid, trapezoid_weights
-from emrigas.slices import (SliceFit, SliceFitError, cdf_on_grid, combine, node_order,
-                            sample_slices)
+from emrigas.slices import (GRID, Slice, SliceFit, SliceFitError, cdf_on_grid, combine,
+                            node_order, sample_slices)
 
 N = INDEX["n"]
 OTHERS = [i for i in range(len(PARAMETERS)) if i != N]
@@ -69,7 +69,9 @@ def test_slices_recover_the_analytic_ridge(tmp_path):
         assert np.all(s.theta[:, N] == s.n)
         assert abs(s.ln_int_l - ln_i(s.n)) < 3 * s.error + 0.05
     exact = np.array([ln_i(n) for n in nodes])
-    ln_total, err, quantiles, theta, w = combine(slices)
+    mix = combine(slices)
+    ln_total, err, quantiles, theta, w = (mix.ln_int_l, mix.error, mix.n_quantiles, mix.theta,
+                                          mix.weights)
     want_total, _, want_q = marginal_on_grid(nodes, exact, np.zeros(nodes.size))
     assert abs(ln_total - want_total) < 3 * err + 0.05
     # n's quantiles within 3 sd of their scatter under the slices' own ln I errors
@@ -83,6 +85,42 @@ def test_slices_recover_the_analytic_ridge(tmp_path):
     for v in np.quantile(theta[:, 0], [0.25, 0.5, 0.75]):
         want = share @ norm.cdf([(v - centre(n)[0]) / widths(n)[0] for n in nodes])
         assert w @ (theta[:, 0] < v) == pytest.approx(want / share.sum(), abs=0.03)
+
+
+def test_samples_moved_along_the_ridge_have_the_continuous_marginals():
+    """Exact draws of each node's conditional at 6 nodes over [0, 4], moved along the ridge:
+    their n marginal is the trapezoid rule's continuous one (``cdf_on_grid``) and theta_0's
+    CDF is within 0.02 of int p(n) Phi((v - m_0(n)) / s_0(n)) dn (p linear between the
+    nodes) at every v, where the unmoved mixture, a staircase of node masses, is 0.16 off.
+    Fails if the hat function is not the trapezoid rule's (n's CDF), if the samples are not
+    moved by the fits' change or are moved by it with the wrong sign (theta_0)."""
+    nodes = np.linspace(0.0, 4.0, 6)
+    rng = np.random.default_rng(1)
+    slices = []
+    for n in nodes:
+        theta = np.zeros((4000, len(PARAMETERS)))
+        theta[:, OTHERS] = centre(n) + widths(n) * rng.standard_normal((4000, len(OTHERS)))
+        theta[:, N] = n
+        slices.append(Slice(n, "sampled", ln_int_l=ln_i(n), theta=theta,
+                            weights=np.full(4000, 1 / 4000), logl=np.zeros(4000),
+                            theta_fit=exact_fit(n, []).theta))
+    moved, plain = combine(slices, rng=np.random.default_rng(2)), combine(slices)
+    ln_nodes = [ln_i(n) for n in nodes]
+    for v in np.linspace(0.1, 3.9, 20):
+        assert moved.weights @ (moved.theta[:, N] < v) == pytest.approx(
+            cdf_on_grid(nodes, ln_nodes, v), abs=0.01)
+    fine = np.linspace(0.0, 4.0, 4001)
+    p_n = np.interp(fine, nodes, np.exp(ln_nodes))
+    p_n /= np.trapezoid(p_n, fine)
+    m0 = np.array([centre(n)[0] for n in fine])
+    s0 = np.array([widths(n)[0] for n in fine])
+
+    def off(mix):
+        return max(abs(mix.weights @ (mix.theta[:, 0] < v)
+                       - np.trapezoid(p_n * norm.cdf((v - m0) / s0), fine))
+                   for v in np.linspace(0.44, 0.56, 120))
+    assert off(moved) < 0.02
+    assert off(plain) > 0.1  # the staircase this test must tell from a continuous marginal
 
 
 def test_cdf_on_grid_of_a_linear_density_and_its_quantiles():
@@ -114,23 +152,104 @@ def test_node_order_walks_out_from_the_start_and_a_failed_fit_is_left_out(tmp_pa
                            {"test": "fail"})
     assert [s.status for s in slices] == ["fit failed", "fit failed"]
     assert seen[0] == (1.0, ["the start moved to this n"])
-    with pytest.raises(ValueError, match="fewer than 2"):
+    with pytest.raises(ValueError, match="no n marginal"):
         combine(slices)
 
 
-def test_a_slice_outside_the_support_counts_as_zero(tmp_path):
-    """With the support a small box about n = 1.5's ridge, the node at n = 4 (its ridge 87
-    widths away, the support 30 wide) has I = 0 and no samples; the node at 1.5 is sampled
-    inside the support only."""
+def ridge_support():
+    """(the fit at n = 1.5, a support box +-30 widths about it in each of the eleven, n in
+    1.5 +- 3)."""
     fit = exact_fit(1.5, [])
     white = OTHERS + [N]
     basis = np.zeros((len(PARAMETERS), len(white)))
     basis[:, :len(OTHERS)] = 3.0 * fit.basis
     basis[N, -1] = 0.3
-    support = initial_box(fit.theta, basis, white, {"default_width_sigma": 10.0}, {})
-    slices = sample_slices(lnl, exact_fit, [1.5, 4.0], fit.theta,
+    return fit, initial_box(fit.theta, basis, white, {"default_width_sigma": 10.0}, {})
+
+
+def test_a_slice_outside_the_support_counts_as_zero(tmp_path):
+    """With the support a small box about n = 1.5's ridge, the node at n = 4 (its ridge 87
+    widths away, the support 30 wide) has I = 0 and no samples; the node at 1.5 is sampled
+    inside the support only; with stop_outside = 1 the node at 4.2 beyond is not computed
+    (no fit) and is left out of the grid."""
+    fit, support = ridge_support()
+    fits = []
+
+    def counted_fit(n, starts):
+        fits.append(n)
+        return exact_fit(n, starts)
+
+    slices = sample_slices(lnl, counted_fit, [1.5, 4.0, 4.2], fit.theta,
                            {"default_width_sigma": 8.0}, LIMITS, SETTINGS, EDGE, tmp_path,
-                           {"test": "support"}, support=support)
-    assert [s.status for s in slices] == ["sampled", "outside the support"]
+                           {"test": "support"}, support=support, stop_outside=1)
+    assert [s.status for s in slices] == ["sampled", "outside the support", "not computed"]
+    assert fits == [1.5, 4.0]
+    assert [s.n for s in slices if s.status in GRID] == [1.5, 4.0]
     assert slices[1].ln_int_l == -np.inf and slices[1].theta is None
     assert all(support.contains(t) for t in slices[0].theta)
+
+
+def test_the_support_edge_is_located_by_bisection(tmp_path):
+    """The support of the previous test, whose boundary the ridge crosses near n = 2: between
+    n = 1.5 (sampled) and 4 (outside) five bisections add the last node whose fit is inside
+    the support and the first outside it, 2.5 / 32 apart, and then the last node with I > 0
+    and the first with I = 0, at most as far apart (every sampled ln I within 3 of its error of
+    the analytic I(n) of L truncated to the support). With I exact at the
+    grid's nodes the trapezoid rule's CDF of n is then within 0.05 of the truncated I(n)'s
+    continuous one on [1.5, 4], where the two nodes alone (a ramp from n = 1.5 to 4) are more
+    than 0.2 off. Fails if the bisection keeps
+    the wrong half, or if the new nodes are not merged into the grid in order."""
+    fit, support = ridge_support()
+
+    def ln_i_support(n):  # each coordinate's Gaussian mass inside the support's +-30 widths
+        lo, hi = centre(1.5) - 30 * widths(1.5), centre(1.5) + 30 * widths(1.5)
+        mass = norm.cdf((hi - centre(n)) / widths(n)) - norm.cdf((lo - centre(n)) / widths(n))
+        return ln_i(n) + np.sum(np.log(np.maximum(mass, 1e-300)))
+
+    slices = sample_slices(lnl, exact_fit, [1.5, 4.0], fit.theta, {"default_width_sigma": 8.0},
+                           LIMITS, SETTINGS, EDGE, tmp_path, {"test": "edge"}, support=support,
+                           refine=5)
+    ns, status = [s.n for s in slices], [s.status for s in slices]
+    fit_in = [support.contains(s.theta_fit) for s in slices]
+    k, j = fit_in.index(False), status.index("outside the support")
+    assert all(fit_in[:k]) and not any(fit_in[k:]) and ns[k] - ns[k - 1] == pytest.approx(2.5 / 32)
+    assert set(status[:j]) == {"sampled"} and set(status[j:]) == {"outside the support"}
+    assert ns[j] - ns[j - 1] <= 2.5 / 32
+    for s in slices[:j]:
+        assert abs(s.ln_int_l - ln_i_support(s.n)) < 3 * s.error + 0.05
+    fine = np.linspace(1.5, 4.0, 5001)
+    density = np.exp([ln_i_support(n) for n in fine])
+    cdf = np.concatenate([[0.0], np.cumsum(0.5 * np.diff(fine) * (density[1:] + density[:-1]))])
+    cdf /= cdf[-1]
+    nodes = [s.n for s in slices]
+    exact = [ln_i_support(n) if s.status == "sampled" else -np.inf for n, s in zip(nodes, slices)]
+    check = np.linspace(1.6, 3.9, 24)
+    want = np.interp(check, fine, cdf)
+    refined = [cdf_on_grid(nodes, exact, v) for v in check]
+    ramp = [cdf_on_grid([1.5, 4.0], [exact[0], -np.inf], v) for v in check]
+    assert np.max(np.abs(np.array(refined) - want)) < 0.05
+    assert np.max(np.abs(np.array(ramp) - want)) > 0.2
+
+
+def test_a_weak_slice_is_sampled_in_the_prior_cross_section(tmp_path):
+    """A support of direct coordinates (the coverage test's kind) only +-3 widths about the
+    ridge at n = 1.5, inside the fit's box of +-8: the slice is sampled in the support's
+    cross-section at n (hard bounds, the support's volume), and ln I is the analytic
+    integral of L over it (a box 1/(8/3)^11 of whose volume is the support has no test point
+    there: the slice would be sampled in the wrong box or declared empty)."""
+    from emrigas.slices import cross_section
+
+    fit = exact_fit(1.5, [])
+    spec = {PARAMETERS[i]: [float(c - 3 * w), float(c + 3 * w)]
+            for i, c, w in zip(OTHERS, centre(1.5), widths(1.5))}
+    spec["n"] = [1.0, 2.0]
+    support = initial_box(fit.theta, np.zeros((len(PARAMETERS), 0)), [], spec, {})
+    cross = cross_section(support, 1.5)
+    assert cross.log_volume == pytest.approx(support.log_volume - np.log(1.0))
+    assert np.all(cross.hard_lower & cross.hard_upper) and cross.fixed == ((N, 1.5),)
+    slices = sample_slices(lnl, exact_fit, [1.5], fit.theta, {"default_width_sigma": 8.0},
+                           LIMITS, SETTINGS, EDGE, tmp_path, {"test": "weak"}, support=support)
+    s, = slices
+    want = ln_i(1.5) + len(OTHERS) * np.log(norm.cdf(3.0) - norm.cdf(-3.0))
+    assert s.status == "sampled" and abs(s.ln_int_l - want) < 3 * s.error + 0.05
+    assert all(support.contains(t) for t in s.theta)

@@ -365,7 +365,9 @@ def test_noise_study_and_coverage_targets_run(test_dag):
     posterior (a rule not wired to it has no templates), the study's table has A and n rows over both
     seeds with finite spreads, and the P-P products hold one quantile in [0, 1] per injection
     and parameter with KS p-values (a quantile computed from the wrong samples or an injection
-    not drawn from the box would leave quantiles pinned at 0 or 1)."""
+    not drawn from the box would leave quantiles pinned at 0 or 1); each injection's slices
+    include a sampled node at its true n, and its posterior draws stay in the box (samples
+    moved along the ridge past the box's walls must be dropped)."""
     import csv
 
     work = test_dag
@@ -382,10 +384,16 @@ def test_noise_study_and_coverage_targets_run(test_dag):
     assert all(int(r["realisations"]) == 2 and float(r["spread_of_medians"]) > 0 for r in rows)
     with xr.open_dataset(work / "results/coverage/pp.nc") as pp:
         q = pp["truth_quantile"].values
-        assert q.shape == (3, 12) and np.all((q >= 0) & (q <= 1))
+        assert q.shape == (2, 12) and np.all((q >= 0) & (q <= 1))
         assert not np.all((q == 0) | (q == 1))
         assert np.all((pp["ks_pvalue"].values >= 0) & (pp["ks_pvalue"].values <= 1))
         # the ln L rank of each truth among its posterior's, one per injection
         v = pp["truth_lnl_quantile"].values
-        assert v.shape == (3,) and np.all((v >= 0) & (v <= 1))
+        assert v.shape == (2,) and np.all((v >= 0) & (v <= 1))
+    for index in (0, 1):  # sliced in n: the truth's n is a node, sampled, inside the box
+        with xr.open_dataset(work / f"results/coverage/injections/{index}.nc") as inj:
+            at_truth = inj["node_n"].values == inj["injection"].sel(parameter="n").values
+            assert inj["node_status"].values[at_truth].tolist() == ["sampled"]
+            assert np.all((inj["samples"] >= inj["prior_lower"])
+                          & (inj["samples"] <= inj["prior_upper"]))
     assert (work / "results/coverage/pp.png").stat().st_size > 10_000

@@ -203,15 +203,24 @@ properties:
     additionalProperties: false
     description: >
       The opt-in P-P (coverage) target: injections drawn from a fixed prior box about a case's
-      binary, each in its own noise realisation, each sampled with all 12 parameters.
+      binary, each in its own noise realisation, each posterior computed in slices of fixed n
+      with all 12 parameters free.
     properties:
       case: {type: string, description: "the case whose binary and power-law torque define the box (a key of cases, power-law torque)"}
       n_injections: {type: integer, minimum: 2, maximum: 100000, default: 100}
-      width_sigma: {type: number, exclusiveMinimum: 0, maximum: 100, default: 5.0,
-                    description: "half-width of the box in the case's whitened Fisher coordinates"}
+      half_width_sigma: {type: number, exclusiveMinimum: 0, maximum: 100, default: 5.0,
+                         description: "half-width of the box in each parameter but n, in units of its Fisher sigma at the case's torque-model fit"}
+      n_range: {type: array, items: {type: number}, minItems: 2, maxItems: 2, default: [2.0, 8.0],
+                description: "the box's range of n [lower, upper], inside sampler.reference_prior.n; the slices' nodes span it"}
+      n_step: {type: number, exclusiveMinimum: 0, default: 1.0,
+               description: "spacing of the slices' nodes in n (at least 2 nodes in n_range)"}
+      support_bisections: {type: integer, minimum: 0, maximum: 20, default: 4,
+                           description: "bisections that locate where the ridge leaves the box between two nodes (emrigas.slices.sample_slices refine)"}
+      stop_outside: {type: integer, minimum: 1, maximum: 1000, default: 2,
+                     description: "consecutive nodes with I = 0 on one side of the truth's n after which the nodes beyond are not computed"}
       seed: {type: integer, minimum: 0, default: 2026, description: "seed of the injections' draws and noise"}
-      nlive: {type: integer, minimum: 25, maximum: 10000, description: "live points (default: sampler.nlive)"}
-      maxcall: {type: integer, minimum: 1000, description: "cap on likelihood calls per injection (tests)"}
+      nlive: {type: integer, minimum: 25, maximum: 10000, description: "live points per slice (default: sampler.nlive)"}
+      maxcall: {type: integer, minimum: 1000, description: "cap on likelihood calls per slice and round (tests)"}
       n_bins: {type: integer, minimum: 2, maximum: 4096, default: 32,
                description: "heterodyne bins about each injection (no posterior to refine them for; noise.order per bin)"}
   cases:

@@ -39,7 +39,7 @@ set-resources:
     runtime: 240
     mem_mb: 4000
   coverage_injection:
-    runtime: 120
+    runtime: 240
     mem_mb: 3000
   residual:
     runtime: 30

@@ -308,6 +308,14 @@ def _noise_problems(config):
                 problems.append(f"config key coverage.case: {c!r} has torque source "
                                 f"{source!r} (allowed: power_law, the family the injections "
                                 "are analysed with)")
+        lo, hi = cov["n_range"]
+        ref_lo, ref_hi = config["sampler"]["reference_prior"]["n"]
+        if not ref_lo <= lo < hi <= ref_hi:
+            problems.append(f"config key coverage.n_range: [{lo}, {hi}] (allowed: increasing, "
+                            f"inside sampler.reference_prior.n = [{ref_lo}, {ref_hi}])")
+        elif cov["n_step"] > hi - lo:
+            problems.append(f"config key coverage.n_step: {cov['n_step']} leaves fewer than 2 "
+                            f"nodes in coverage.n_range = [{lo}, {hi}] (allowed: <= {hi - lo:g})")
     return problems
 
 

@@ -1,22 +1,30 @@
 r"""Coverage (P-P) test of the whole inference chain (``docs/physics.md`` section 12).
 
-Injections theta_i are drawn from the very prior the sampler uses: uniform in a fixed box
-theta = theta_0 + B z, z in [-w, w]^12 about a case's binary (B: the whitened directions of
-its torque-model fit scaled to their line widths), truncated where ln L is -inf (outside the
-template's domain, the physical limits or its torque regime). Each injection is a power-law
-template in its own seeded noise realisation, sampled with all 12 parameters in that box
-(no edge test: the prior must stay what the injections were drawn from). If the posteriors
-are calibrated, the quantile of each true value in its marginal posterior,
+Injections theta_i are drawn from the very prior the analysis uses: uniform in an
+axis-aligned box about a case's binary, each parameter within ``half_width`` of its Fisher
+sigma (the torque-model fit's) of the fit and n uniform over ``n_range``, truncated at the
+physical limits and where ln L is -inf (outside the template's domain or its torque regime).
+Each injection is a power-law template in its own seeded noise realisation. Its posterior is
+computed in slices of fixed n (``slices``): over a short signal the likelihood is a ridge that
+runs through the box along n, hundreds to thousands of its cross-section's widths long and
+curved, which a 12-parameter sampler started from prior draws does not find (below) and a box
+whitened at one point does not follow. At each node of n the slice's box is centred on the
+fit with n held (started from the true parameters: the test is of the posterior's
+calibration, not of a global search) and ln L is -inf outside the prior box.
+
+If the posteriors are calibrated, the quantile of each true value in its marginal posterior,
 
     u_ik = sum_j w_j [theta_jk < theta_ik]        (weighted samples j of injection i),
 
 is uniform on [0, 1] over injections for every parameter k: the fraction of injections with
-u_ik <= X is X for every credible level X. A Kolmogorov-Smirnov test per parameter and
+u_ik <= X is X for every credible level X. n's quantile is its continuous CDF from the
+slices (``slices.cdf_on_grid``); the others' come from the slices' samples moved along the
+ridge to continuous n (``slices.combine``). A Kolmogorov-Smirnov test per parameter and
 Fisher's combination of the 12 p-values quantify it, as in LIGO/LISA P-P tests.
 
-A diagnostic beside them separates the likelihood from the sampler: the prior is uniform in
-the sampled coordinates, so the posterior is L restricted to the box and the truth, a draw
-from it, has an ln L that ranks uniformly among the posterior's,
+A diagnostic beside them separates the likelihood from the sampler: the prior is uniform, so
+the posterior is L restricted to the box and the truth, a draw from it, has an ln L that ranks
+uniformly among the posterior's,
 
     v_i = sum_j w_j [ln L_j < ln L(theta_i)].
 
@@ -24,15 +32,41 @@ A wrong likelihood or noise model (a mis-scaled PSD, a biased fast ln L) moves v
 uniform; a sampler that settles in a region of the right ln L but misses the truth's leaves v
 uniform while the parameters' u fail.
 
-A second diagnostic says how hard the search is: ln L at uniform draws from the prior, below
-the posterior's best sample (``prior_draws_below_best``). If almost no draw comes within a
-typical posterior point's distance of the best (chi^2_12 / 2 = 6 +- 2.4), the posterior fills
-a tiny share of the box and a sampler must find it among the likelihood's secondary maxima.
+A second diagnostic says how hard a global search would be: ln L at uniform draws from the
+prior, below the posterior's best sample (``prior_draws_below_best``). If almost no draw comes
+within a typical posterior point's distance of the best (chi^2_12 / 2 = 6 +- 2.4), the
+posterior fills a tiny share of the box: a sampler started from prior draws must find it among
+the likelihood's secondary maxima (case2_analytic's binary: a median deficit of about SNR^2).
 """
 
 import numpy as np
 
-from .parameters import in_domain
+from .parameters import PARAMETERS, PERIODIC, in_domain
+from .sampling import initial_box
+
+
+def coverage_box(center, sigma, half_width, n_range, limits, explicit=None):
+    """The coverage prior (a ``sampling.Box`` of direct coordinates): each parameter but n
+    uniform within ``half_width`` x ``sigma`` (12-vector, e.g. the fit's Fisher sigma) of
+    ``center``, or over its bounds in ``explicit`` (name -> [lower, upper]: the parameters
+    a case samples directly, which have no Fisher sigma), n uniform over ``n_range``; clipped
+    at the physical ``limits``. An azimuth's interval is not cut at 0 or 2 pi (ln L is
+    periodic in it) and spans at most the full circle."""
+    spec = {}
+    for i, name in enumerate(PARAMETERS):
+        half = half_width * sigma[i]
+        if name in PERIODIC:
+            half = min(half, np.pi)
+        spec[name] = [float(center[i] - half), float(center[i] + half)]
+    spec.update({k: [float(a), float(b)] for k, (a, b) in (explicit or {}).items()})
+    spec["n"] = [float(v) for v in n_range]
+    bad = [name for name, (lo, hi) in spec.items() if not (np.isfinite(lo) and np.isfinite(hi)
+                                                          and hi > lo)]
+    if bad:
+        raise ValueError(f"coverage box: no finite positive width for {bad} (a Fisher sigma of "
+                         "0, NaN or inf, or an empty range)")
+    linear = {k: v for k, v in limits.items() if k not in PERIODIC}
+    return initial_box(center, np.zeros((len(PARAMETERS), 0)), [], spec, linear)
 
 
 def draw_injection(box, rng, valid, max_tries=10000):

@@ -110,9 +110,20 @@ class Box:
         z = np.linalg.solve(self.basis[white, :], (np.asarray(theta) - self.center)[white])
         return np.concatenate([z, np.asarray(theta)[list(self.direct)]])
 
+    def wrapped(self, theta):
+        """theta (one 12-vector or rows of them) with each azimuth the box samples over its
+        full circle taken into the box's own period."""
+        out = np.array(theta, float)
+        nw = len(self.white)
+        for k in self.periodic or ():
+            i, lo = self.direct[k - nw], self.lower[k]
+            out[..., i] = lo + (out[..., i] - lo) % TWO_PI
+        return out
+
     def contains(self, theta):
-        """theta inside the box and its limits (the support of the box's prior)."""
-        x = self.coordinates_of(theta)
+        """theta inside the box and its limits (the support of the box's prior); an azimuth
+        sampled over its full circle is taken modulo 2 pi."""
+        x = self.coordinates_of(self.wrapped(theta))
         return bool(np.all((x >= self.lower) & (x <= self.upper))) and self.inside_limits(theta)
 
     def inside_limits(self, theta):

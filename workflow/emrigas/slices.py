@@ -23,13 +23,20 @@ between nodes (the trapezoid rule, ``sampling.marginal_on_grid``),
 * the other parameters' marginals as the mixture of the slices' posteriors with the
   trapezoid weights w_k (I(n_k) times the node's share of the n axis): the trapezoid rule for
   int p(theta' | n) p(n | d) dn. A marginal that moves by more than its width between nodes is
-  resolved only to the mass of a node; the node spacing sets that resolution.
+  then resolved only to the mass of a node. Given a random generator, ``combine`` moves each
+  sample of node k to an n drawn from the node's hat function (the trapezoid rule's share of
+  n about n_k) and along the ridge by the change of the fits (a cubic spline through them):
+  the samples' n marginal is then exactly the trapezoid rule's continuous one, and the other
+  marginals are continuous too, to the accuracy of a conditional posterior that moves rigidly
+  with the fit between neighbouring nodes.
 """
 
 import logging
-from dataclasses import dataclass
+import os
+from dataclasses import dataclass, replace
 
 import numpy as np
+from scipy.interpolate import CubicSpline
 
 from .parameters import INDEX
 from .sampling import (initial_box, marginal_on_grid, sample_with_edge_test, scaled_basis,
@@ -61,6 +68,10 @@ class SliceFit:
     basis: np.ndarray
 
 
+# the statuses of the nodes on the grid of n (a failed fit or a node not computed is not)
+GRID = ("sampled", "outside the support")
+
+
 class SliceFitError(RuntimeError):
     """No fit at this n from any start."""
 
@@ -88,12 +99,13 @@ class Slice:
     and whether its last round was contained."""
 
     n: float
-    status: str  # 'sampled', 'fit failed' or 'outside the support'
+    status: str  # 'sampled', 'outside the support', 'fit failed' or 'not computed'
     profile_lnl: float = -np.inf
     ln_int_l: float = -np.inf
     error: float = 0.0
     theta: np.ndarray = None
     weights: np.ndarray = None
+    logl: np.ndarray = None
     calls: int = 0
     rounds: int = 0
     contained: bool = True
@@ -123,58 +135,169 @@ def support_fraction(box, support, rng, draws=2000):
     return float(np.mean([support.contains(t) for t in box.theta(x)]))
 
 
+def cross_section(support, n):
+    """The support's cross-section at n as a box of its own, every bound hard (they are the
+    prior's), for a support whose coordinates are all direct, n among them (the coverage
+    test's box); None for any other support."""
+    if support.white or N not in support.direct:
+        return None
+    keep = [k for k, i in enumerate(support.direct) if i != N]
+    center = support.center.copy()
+    center[N] = n
+    return replace(support, center=center, direct=tuple(support.direct[k] for k in keep),
+                   lower=support.lower[keep], upper=support.upper[keep],
+                   hard_lower=np.ones(len(keep), bool), hard_upper=np.ones(len(keep), bool),
+                   fixed=((N, float(n)),))
+
+
 def sample_slices(lnl, fit_at, nodes, start, priors, limits, settings, edge, checkpoint_dir,
-                  identity, seed=0, support=None, log=None):
-    """``Slice`` at each of ``nodes`` (values of n), in ``node_order`` from ``start``'s n:
-    ``fit_at(n, starts)`` (a ``SliceFit``; ``case_fit_at``) from ``start`` (12-vector) and
-    from the nearest node already fitted, each moved to the node; that fit's box
-    (``sampling.initial_box`` with ``priors``, n fixed); the posterior of ``lnl`` in it by
-    ``sampling.sample_with_edge_test`` with a seed of its own (``seed`` * 1009 + node index:
-    the slices' ln Z errors are independent, as ``sampling.marginal_on_grid`` assumes).
-    ``support`` (a ``sampling.Box``): ln L is -inf outside
-    it, and a slice whose box has none of 2000 test points inside has I = 0."""
+                  identity, seed=0, support=None, refine=0, stop_outside=None, log=None):
+    """``Slice`` at each of ``nodes`` (values of n), in increasing n, computed in
+    ``node_order`` from ``start``'s n: ``fit_at(n, starts)`` (a ``SliceFit``;
+    ``case_fit_at``) from ``start`` (12-vector) and from the nearest fit already made, each
+    moved to the node; that fit's box (``sampling.initial_box`` with ``priors``, n fixed);
+    the posterior of ``lnl`` in it by ``sampling.sample_with_edge_test`` with a seed of its
+    own (``seed`` * 1009 + node index: the slices' ln Z errors are independent, as
+    ``sampling.marginal_on_grid`` assumes).
+
+    ``support`` (a ``sampling.Box``): ln L is -inf outside it, and a slice whose fit lies
+    outside it and whose box has none of 2000 test points inside has I = 0. Where the
+    support's cross-section at n (``cross_section``) is the smaller box, the slice is sampled
+    in it instead (a weak signal, whose fit's box is wider than the prior), and so is the
+    start's own slice when its fit's box misses the support (a weak signal's fit can leave
+    the prior; the start, inside it, shows the slice is not empty).
+
+    Where the ridge leaves the support, I(n) falls from its full value to 0 within a few of
+    its cross-section's widths (over a short signal a small fraction of a node spacing), and
+    the trapezoid rule would spread that fall over the whole interval. With ``refine`` > 0,
+    between neighbouring nodes whose fits lie on either side of the support's boundary (a
+    failed fit counts as outside), or of which one has I > 0 and the other I = 0, ``refine``
+    bisections (fits and support tests only) locate the crossing, and the two nodes that
+    bracket it are added to the grid (each sampled, or I = 0 where its box misses the
+    support); the new neighbours are tested in turn, down to the smallest node spacing /
+    2^refine. With ``stop_outside``, once that many consecutive nodes on one side of the
+    start have I = 0 (or no fit), the nodes beyond them are not computed and left out of the
+    grid (I = 0 there too: this assumes that the ridge does not come back into the support
+    farther out, as the template's ridge, monotonic in each parameter along n, does not).
+    """
     log = log or logging.getLogger(__name__)
     rng = np.random.default_rng([seed, 7])
-    slices = [None] * len(nodes)
     like = lnl if support is None else InsideBox(lnl, support)
-    for k in node_order(nodes, start[N]):
-        n = float(nodes[k])
-        near = [s for s in slices if s is not None and s.theta_fit is not None]
+    fitted = []  # (n, theta) of every fit made: the next fit starts from the nearest
+
+    def probe(n):
+        """(fit, box, whether the box meets the support) at n; raises SliceFitError."""
         starts = [("the start", start)]
-        if near:
-            nb = min(near, key=lambda s: abs(s.n - n))
-            starts.insert(0, (f"the fit at n = {nb.n:.4g}", nb.theta_fit))
+        if fitted:
+            near_n, near_theta = min(fitted, key=lambda f: abs(f[0] - n))
+            starts.insert(0, (f"the fit at n = {near_n:.4g}", near_theta))
         moved = []
         for label, theta in starts:
             theta = np.array(theta, float)
             theta[N] = n
             moved.append((label + " moved to this n", theta))
+        fit = fit_at(n, moved)
+        fitted.append((n, fit.theta))
+        box = initial_box(fit.theta, fit.basis, fit.free, priors, limits, {N: n})
+        cross = cross_section(support, n) if support is not None else None
+        if cross is not None and cross.log_volume < box.log_volume:
+            return fit, cross, True  # a weak signal: the prior's own cross-section is smaller
+        # a box far wider than the support can have no test point inside while its fit is
+        meets = (support is None or support.contains(fit.theta)
+                 or support_fraction(box, support, rng) > 0.0)
+        if not meets and cross is not None and n == start[N] and support.contains(start):
+            return fit, cross, True  # the start's slice is not empty, wherever its fit went
+        return fit, box, meets
+
+    def settle(n, k, probed=None):
+        """The Slice at n, sampled with node index k (its seed and checkpoint directory)."""
         try:
-            fit = fit_at(n, moved)
+            fit, box, inside = probed or probe(n)
         except SliceFitError as err:
             log.warning("slice n = %.4g: %s; left out", n, err)
-            slices[k] = Slice(n, "fit failed", message=str(err))
-            continue
-        box = initial_box(fit.theta, fit.basis, fit.free, priors, limits, {N: n})
-        if support is not None and support_fraction(box, support, rng) == 0.0:
+            return Slice(n, "fit failed", message=str(err))
+        if not inside:
             log.info("slice n = %.4g: its box lies outside the prior's support; I = 0", n)
-            slices[k] = Slice(n, "outside the support", profile_lnl=fit.lnl,
-                              theta_fit=fit.theta)
-            continue
+            return Slice(n, "outside the support", profile_lnl=fit.lnl, theta_fit=fit.theta)
         res, run_box, rounds = sample_with_edge_test(
-            like, box, fit.theta, settings, edge, limits, checkpoint_dir,
-            dict(identity, n=n), seed=seed * 1009 + k, checkpoint_every=1e9, log=log)
+            like, box, fit.theta, settings, edge, limits,
+            os.path.join(checkpoint_dir, f"node{k}"), dict(identity, n=n), seed=seed * 1009 + k,
+            checkpoint_every=1e9, log=log)
         s = Slice(n, "sampled", profile_lnl=float(fit.lnl),
                   ln_int_l=float(res["logz"][-1] + run_box.log_volume),
                   error=float(res["logzerr"][-1]), theta=run_box.theta(res["samples"]),
-                  weights=weights_of(res),
+                  weights=weights_of(res), logl=np.asarray(res["logl"]),
                   calls=int(sum(r["n_likelihood_calls"] for r in rounds)),
                   rounds=len(rounds), contained=not rounds[-1]["touched"], theta_fit=fit.theta)
         log.info("slice n = %.4g: profile ln L %.3f, ln I %.3f +- %.3f, %d calls in %d "
                  "round(s)%s", n, s.profile_lnl, s.ln_int_l, s.error, s.calls, s.rounds,
                  "" if s.contained else ", still touching its box")
-        slices[k] = s
-    return slices
+        return s
+
+    order = node_order(nodes, start[N])
+    done, outside = [], {-1: 0, 1: 0}  # consecutive nodes with I = 0 on either side
+    for k in order:
+        side = int(np.sign(k - order[0]))
+        if stop_outside and side and outside[side] >= stop_outside:
+            done.append(Slice(float(nodes[k]), "not computed",
+                              message=f"beyond {stop_outside} nodes outside the support"))
+            continue
+        done.append(settle(float(nodes[k]), k))
+        if side:
+            empty = done[-1].status in ("outside the support", "fit failed")
+            outside[side] = outside[side] + 1 if empty else 0
+    k = len(nodes)
+
+    def inside(s):
+        return s.theta_fit is not None and support.contains(s.theta_fit)
+
+    def crossing(a, b):
+        """(test of a probe, whether a passes it) that tells a's side of an edge from b's:
+        the fit inside the support (a failed fit counts as outside), else the slice's box
+        meeting it (I > 0 on one side, 0 on the other); None if a and b are on one side."""
+        if inside(a) != inside(b):
+            return (lambda probed: support.contains(probed[0].theta)), inside(a)
+        if {a.status, b.status} == {"sampled", "outside the support"}:
+            return (lambda probed: probed[2]), a.status == "sampled"
+        return None
+
+    spacing = np.min(np.diff(np.unique(nodes))) if len(nodes) > 1 else 0.0
+    refined = set()
+    # each pair is refined once and its brackets are closer: a guard, not a limit
+    for _ in range(8 * len(nodes) + 8) if refine and support is not None else ():
+        line = sorted((s for s in done if s.status != "not computed"), key=lambda s: s.n)
+        pairs = [(a, b) for a, b in zip(line, line[1:]) if (a.n, b.n) not in refined
+                 and b.n - a.n > 1.01 * spacing / 2 ** refine and crossing(a, b)]
+        if not pairs:
+            break
+        a, b = pairs[0]
+        refined.add((a.n, b.n))
+        test, a_passes = crossing(a, b)
+        inner_n, outer_n = (a.n, b.n) if a_passes else (b.n, a.n)
+        added = {}
+        for _ in range(refine):
+            mid = 0.5 * (inner_n + outer_n)
+            try:
+                probed = probe(mid)
+            except SliceFitError as err:
+                log.info("support edge between n = %.4g and %.4g: no fit at %.4g (%s); "
+                         "taken as outside", inner_n, outer_n, mid, err)
+                outer_n = mid
+                continue
+            passes = test(probed)
+            log.info("support edge: at n = %.5g (fit ln L %.3f) %s", mid, probed[0].lnl,
+                     "inside" if passes else "outside")
+            if passes:
+                inner_n, added["inner"] = mid, probed
+            else:
+                outer_n, added["outer"] = mid, probed
+        log.info("the ridge leaves the prior's support between n = %.5g and %.5g", inner_n,
+                 outer_n)
+        for side, n in (("inner", inner_n), ("outer", outer_n)):
+            if side in added:
+                done.append(settle(n, k, added[side]))
+                k += 1
+    return sorted(done, key=lambda s: s.n)
 
 
 def cdf_on_grid(x, ln_z, value):
@@ -192,19 +315,101 @@ def cdf_on_grid(x, ln_z, value):
     return float((cells[:k].sum() + z[k] * u + 0.5 * slope * u * u) / cells.sum())
 
 
-def combine(slices):
-    """(ln int L dtheta, its error, n's 5/50/95% points, theta (m x 12), weights) of the
-    sampled slices: the mixture of their samples with the trapezoid weights (module
-    docstring). Nodes whose fit failed are left out of the grid; nodes outside the support
-    count with I = 0."""
-    kept = [s for s in slices if s.status != "fit failed"]
-    if sum(s.status == "sampled" for s in kept) < 2:
-        raise ValueError("fewer than 2 slices were sampled: no n marginal")
+@dataclass
+class Mixture:
+    """What ``combine`` makes of the slices: ln int L dtheta and its error, n's 5/50/95%
+    points, and the weighted samples (theta m x 12, weights summing to 1, and each sample's
+    ln L at its node)."""
+
+    ln_int_l: float
+    error: float
+    n_quantiles: list
+    theta: np.ndarray
+    weights: np.ndarray
+    logl: np.ndarray
+
+
+def along_ridge(x, ridge, k, theta, rng):
+    """Samples theta (m x 12) of node k of the grid x moved to n drawn from the node's hat
+    function (triangular on its neighbours, one-sided at the grid's ends) and by the change
+    of ``ridge`` (the fits as a function of n) from n_k to there."""
+    lo, hi = x[max(k - 1, 0)], x[min(k + 1, x.size - 1)]
+    n_new = rng.triangular(lo, x[k], hi, size=theta.shape[0])
+    out = theta + ridge(n_new) - ridge(x[k])
+    out[:, N] = n_new
+    return out
+
+
+def combine(slices, rng=None, support=None):
+    """The ``Mixture`` of the sampled slices with the trapezoid weights (module docstring).
+    Nodes whose fit failed or that were not computed are left out of the grid; nodes outside
+    the support count with I = 0. With ``rng`` the samples are moved ``along_ridge`` to
+    continuous n, taken into the period of each azimuth ``support`` (a ``sampling.Box``)
+    spans in full, and those the move takes outside the support are dropped."""
+    kept = [s for s in slices if s.status in GRID]
+    if len(kept) < 2 or not any(s.status == "sampled" for s in kept):
+        raise ValueError("no n marginal: it needs 2 nodes of the grid, one of them sampled")
     x = np.array([s.n for s in kept])
     ln_i = np.array([s.ln_int_l for s in kept])
     ln_total, err, quantiles = marginal_on_grid(x, ln_i, [s.error for s in kept])
     share = trapezoid_weights(x) * np.exp(ln_i - ln_i.max())
     share /= share.sum()
-    parts = [(s.theta, f * s.weights) for s, f in zip(kept, share) if s.status == "sampled"]
-    theta, weights = (np.concatenate(v) for v in zip(*parts))
-    return ln_total, err, quantiles, theta, weights / weights.sum()
+    # a cubic spline through the fits: on tests/test_slices.py's sine ridge (6 nodes) the moved
+    # samples' CDF of theta_0 is within 0.01 of the analytic one, with straight lines between
+    # the fits 0.14 off (the unmoved mixture: 0.16)
+    ridge = (CubicSpline(x, np.array([s.theta_fit for s in kept]), axis=0)
+             if rng is not None else None)
+    parts = []
+    for k, (s, f) in enumerate(zip(kept, share)):
+        if s.status != "sampled":
+            continue
+        theta, w = s.theta, f * s.weights
+        if rng is not None:
+            theta = along_ridge(x, ridge, k, theta, rng)
+            if support is not None:
+                theta = support.wrapped(theta)
+                w = w * np.array([support.contains(t) for t in theta])
+        parts.append((theta, w, s.logl))
+    theta, weights, logl = (np.concatenate(v) for v in zip(*parts))
+    return Mixture(ln_total, err, quantiles, theta, weights / weights.sum(), logl)
+
+
+def slices_dataset(slices, mix, attrs, seed=0, draws=2000):
+    """xarray Dataset of a posterior sampled in slices: per node its n, status, profile ln L,
+    ln I with its error, cost and fit; ``draws`` equal-weight samples of the ``Mixture``
+    ``mix``; its ln int L dtheta and n quantiles as attributes beside ``attrs``."""
+    import xarray as xr
+
+    from .parameters import PARAMETERS, UNITS
+
+    pick = np.random.default_rng(seed).choice(mix.weights.size, draws, p=mix.weights)
+    fits = np.array([s.theta_fit if s.theta_fit is not None else np.full(len(PARAMETERS), np.nan)
+                     for s in slices])
+    one = {"units": "1"}
+    ds = xr.Dataset(
+        {"node_n": ("node", [s.n for s in slices], one),
+         "node_status": ("node", [s.status for s in slices], one),
+         "node_profile_lnl": ("node", [s.profile_lnl for s in slices],
+                              dict(one, long_name="ln L of the fit with n held")),
+         "node_ln_int_l": ("node", [s.ln_int_l for s in slices],
+                           dict(one, long_name="ln of int L dtheta' over the slice")),
+         "node_error": ("node", [s.error for s in slices],
+                        dict(one, long_name="nested sampling error of node_ln_int_l")),
+         "node_calls": ("node", [s.calls for s in slices], one),
+         "node_rounds": ("node", [s.rounds for s in slices], one),
+         "node_contained": ("node", np.array([s.contained for s in slices], np.int8), one),
+         "node_theta_fit": (("node", "parameter"), fits, {"units": "see parameter_units"}),
+         "samples": (("sample", "parameter"), mix.theta[pick], {
+             "units": "see parameter_units",
+             "long_name": "posterior draws (the slices' samples moved along the ridge)"}),
+         "parameter_units": ("parameter", list(UNITS), one)},
+        coords={"node": ("node", np.arange(len(slices)), one),
+                "sample": ("sample", np.arange(draws), one),
+                "parameter": ("parameter", list(PARAMETERS), one)},
+        attrs=attrs)
+    ds.attrs.update({"ln_int_L": mix.ln_int_l, "ln_int_L_error": mix.error,
+                     "n_q05": mix.n_quantiles[0], "n_median": mix.n_quantiles[1],
+                     "n_q95": mix.n_quantiles[2],
+                     "n_likelihood_calls": int(sum(s.calls for s in slices)),
+                     "effective_sample_size": float(1.0 / np.sum(mix.weights ** 2))})
+    return ds

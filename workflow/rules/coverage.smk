@@ -14,7 +14,9 @@ rule coverage_injection:
     params:
         case_name=COVERAGE.get("case"),
         case=lambda wc: case_keys(config["cases"][COVERAGE["case"]], INSPIRAL_KEYS, SKY_KEYS),
-        coverage=select(COVERAGE, ["case", "width_sigma", "seed", "nlive", "maxcall", "n_bins"]),
+        coverage=select(COVERAGE, ["case", "half_width_sigma", "n_range", "n_step",
+                                    "support_bisections", "stop_outside", "seed", "nlive",
+                                    "maxcall", "n_bins"]),
         flux=FLUX,
         trajectory=TOLERANCES,
         waveform=LIKELIHOOD,
@@ -29,7 +31,7 @@ rule coverage_injection:
         index=r"\d+",
     threads: 1
     resources:
-        runtime=60,
+        runtime=240,
         mem_mb=3000,
     log:
         "logs/coverage_injection/{index}.log",

@@ -1,34 +1,39 @@
 """Rule script: one injection of the coverage test (emrigas.coverage): theta drawn from the
-box about the coverage case's torque-model fit, the power-law template there in its own noise
-realisation, sampled in that same box with all 12 parameters; writes the quantile of each
-true value in its marginal posterior."""
+coverage box about the coverage case's torque-model fit, the power-law template there in its
+own noise realisation, its posterior in slices of fixed n over coverage.n_range
+(emrigas.slices) with ln L = -inf outside the box; writes the quantile of each true value in
+its marginal posterior."""
 
 import os
+import shutil
 
 import numpy as np
 import xarray as xr
 
-from emrigas.coverage import (draw_injection, prior_draws_below_best, truth_lnl_quantile,
-                             truth_quantiles, valid_template)
+from emrigas.coverage import (coverage_box, draw_injection, prior_draws_below_best,
+                              truth_lnl_quantile, truth_quantiles, valid_template)
 from emrigas.heterodyne import noise_dataset, noise_terms
 from emrigas.io import rule_logging, write_netcdf
 from emrigas.likelihood import case_likelihood, case_likelihood_from_files
-from emrigas.parameters import PARAMETERS, case_at, physical_limits
-from emrigas.sampling import (fit_box_basis, initial_box, posterior_dataset,
-                              sample_with_edge_test, weights_of)
+from emrigas.parameters import INDEX, PARAMETERS, case_at, physical_limits
+from emrigas.slices import (GRID, case_fit_at, cdf_on_grid, combine, sample_slices,
+                            slices_dataset)
 
 sm = snakemake  # noqa: F821
 log = rule_logging(sm)
+N = INDEX["n"]
 
 cov, index = dict(sm.params.coverage), int(sm.wildcards.index)
 base_case = dict(sm.params.case)
 with xr.open_dataset(sm.input.fit) as fit:
-    center, _, white, basis, fisher_sigma = fit_box_basis(fit, sm.params.box_floor)
+    center = fit["theta_best"].values
+    sigma = np.full(len(PARAMETERS), np.nan)
+    sigma[[PARAMETERS.index(p) for p in fit["parameter"].values]] = fit["sigma"].values
 base = case_likelihood_from_files(base_case, sm.input.trajectory, sm.input.distance,
                                   sm.params.flux, sm.params.trajectory, sm.params.waveform)
 limits = physical_limits(base.flux.spin_range, sm.params.reference_prior)
-spec = dict(sm.params.priors, default_width_sigma=cov["width_sigma"])
-box = initial_box(center, basis, white, spec, limits)
+explicit = {k: v for k, v in sm.params.priors.items() if isinstance(v, list) and k != "n"}
+box = coverage_box(center, sigma, cov["half_width_sigma"], cov["n_range"], limits, explicit)
 rng = np.random.default_rng([cov["seed"], index])
 truth, tries = draw_injection(box, rng, valid_template(base.flux, base.stop_offset))
 log.info("injection %d after %d draws: %s", index, tries,
@@ -50,23 +55,39 @@ log.info("optimal SNR %.2f; <n|n>/n_dof %.5f", snr, noise.attrs["nn_over_n_dof"]
 
 settings = dict(sm.params.sampler)
 settings.update({k: cov[k] for k in ("nlive", "maxcall") if k in cov})
-# the prior is the injections' prior: never widened, no pilot moving it
-edge = dict(sm.params.edge, max_rounds=1, pilot_nlive=0)
+nodes = np.arange(cov["n_range"][0], cov["n_range"][1] + 0.5 * cov["n_step"], cov["n_step"])
+# and the truth's n, where the ridge is inside the box: from there the bisections find where
+# it leaves (between nodes n_step apart it can lie inside the box nowhere but near the truth)
+nodes = np.union1d(nodes[nodes <= cov["n_range"][1]], [truth[N]])
 identity = {"coverage": cov, "index": index, "truth": truth, "noise_seed": noise_seed}
-res, box, rounds = sample_with_edge_test(like.fast, box, center, settings, edge, limits,
-                                         sm.params.checkpoints, identity, seed=index,
-                                         checkpoint_every=sm.config["sampler"].get(
-                                             "checkpoint_every", 60), log=log)
-theta = box.theta(res["samples"])
-u = truth_quantiles(theta, weights_of(res), truth)
+# the slices sample the parameters the case samples directly over the box's range, n held
+lower, upper = box.extent()
+priors = {k: v for k, v in sm.params.priors.items() if k not in explicit and k != "n"}
+priors.update({k: [float(lower[INDEX[k]]), float(upper[INDEX[k]])] for k in explicit})
+fit_at = case_fit_at(like, list(explicit), limits, sm.params.box_floor)
+slices = sample_slices(like.fast, fit_at, nodes, truth, priors, limits, settings,
+                       sm.params.edge, sm.params.checkpoints, identity, seed=index,
+                       support=box, refine=cov["support_bisections"],
+                       stop_outside=cov["stop_outside"], log=log)
+mix = combine(slices, rng=np.random.default_rng([cov["seed"], index, 2]), support=box)
+u = truth_quantiles(mix.theta, mix.weights, truth)
+kept = [s for s in slices if s.status in GRID]
+u[N] = cdf_on_grid([s.n for s in kept], [s.ln_int_l for s in kept], truth[N])
 lnl_truth = like.fast(truth)
-v = truth_lnl_quantile(res["logl"], weights_of(res), lnl_truth)
-below = prior_draws_below_best(box, like.fast, float(np.max(res["logl"])),
+v = truth_lnl_quantile(mix.logl, mix.weights, lnl_truth)
+best = max(float(np.max(s.logl)) for s in slices if s.status == "sampled")
+below = prior_draws_below_best(box, like.fast, best,
                                np.random.default_rng([cov["seed"], index, 1]))
-ds = posterior_dataset(res, box, rounds, truth, center, fisher_sigma, settings, edge,
-                       {"case": sm.params.case_name, "injection_index": index,
-                        "noise_seed": noise_seed, "snr_optimal": snr,
-                        "nn_over_n_dof": noise.attrs["nn_over_n_dof"], "draws": tries}, index)
+ds = slices_dataset(slices, mix, {"case": sm.params.case_name, "injection_index": index,
+                                  "noise_seed": noise_seed, "snr_optimal": snr,
+                                  "nn_over_n_dof": noise.attrs["nn_over_n_dof"],
+                                  "draws": tries, "sampler_settings": settings,
+                                  "edge_test": dict(sm.params.edge), "seed": index},
+                    seed=index)
+pu = {"units": "see parameter_units"}
+ds["injection"] = ("parameter", truth, dict(pu, long_name="true parameters"))
+ds["prior_lower"] = ("parameter", lower, dict(pu, long_name="coverage box"))
+ds["prior_upper"] = ("parameter", upper, dict(pu, long_name="coverage box"))
 ds["truth_quantile"] = ("parameter", u, {"units": "1", "long_name":
                         "posterior mass below the true value (uniform if calibrated)"})
 ds["truth_lnl"] = ((), lnl_truth, {"units": "1", "long_name": "fast ln L at the true value"})
@@ -79,15 +100,20 @@ ds["prior_draw_lnl_below_best"] = ("prior_draw", below, {
 ds["prior_draw"] = ("prior_draw", np.arange(below.size), {"units": "1"})
 log.info("quantiles of the truth: %s; ln L(truth) %.3f, %.2f below the best sample, above "
          "%.3f of the posterior mass", dict(zip(PARAMETERS, np.round(u, 3).tolist())),
-         lnl_truth, np.max(res["logl"]) - lnl_truth, v)
+         lnl_truth, best - lnl_truth, v)
+log.info("n: truth %.3f, posterior 5/50/95%% %s; ln int L %.3f +- %.3f; %d calls over %d "
+         "nodes", truth[N], np.round(mix.n_quantiles, 3).tolist(), mix.ln_int_l, mix.error,
+         ds.attrs["n_likelihood_calls"], len(slices))
 log.info("ln L at %d prior draws: median %.4g below the best sample; %.4f of them within 12 "
          "of it", below.size, np.median(below), np.mean(below < 12.0))
 write_netcdf(ds, sm.output.injection, config={"coverage": cov, "case": base_case,
-                                              "sampler": settings, "waveform": sm.params.waveform,
+                                              "sampler": settings, "edge": dict(sm.params.edge),
+                                              "priors": priors,
+                                              "waveform": sm.params.waveform,
                                               "heterodyne": het},
              inputs={"fit": sm.input.fit, "trajectory": sm.input.trajectory,
                      "distance": sm.input.distance},
-             allow_nonfinite=("raw_logl", "raw_logwt", "fisher_sigma",
+             allow_nonfinite=("node_profile_lnl", "node_ln_int_l", "node_theta_fit",
                               "prior_draw_lnl_below_best"))
-for r in rounds:
-    os.remove(r["checkpoint"])
+if os.path.isdir(sm.params.checkpoints):
+    shutil.rmtree(sm.params.checkpoints)

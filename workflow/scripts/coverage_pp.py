@@ -22,7 +22,7 @@ for path in sm.input.injections:
         lnl_quantiles.append(float(ds["truth_lnl_quantile"]))
         truths.append(ds["injection"].values)
         snr.append(ds.attrs["snr_optimal"])
-        calls.append(int(ds["round_calls"].values.sum()))
+        calls.append(int(ds.attrs["n_likelihood_calls"]))
         below.append(ds["prior_draw_lnl_below_best"].values)
 q, v = np.array(quantiles), np.array(lnl_quantiles)
 p, combined = ks_pvalues(q)
