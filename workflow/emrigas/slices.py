@@ -174,7 +174,7 @@ def sample_slices(lnl, fit_at, nodes, start, priors, limits, settings, edge, che
     failed fit counts as outside), or of which one has I > 0 and the other I = 0, ``refine``
     bisections (fits and support tests only) locate the crossing, and the two nodes that
     bracket it are added to the grid (each sampled, or I = 0 where its box misses the
-    support); the new neighbours are tested in turn, down to the smallest node spacing /
+    support); the new neighbours are tested in turn, down to the median node spacing /
     2^refine. With ``stop_outside``, once that many consecutive nodes on one side of the
     start have I = 0 (or no fit), the nodes beyond them are not computed and left out of the
     grid (I = 0 there too: this assumes that the ridge does not come back into the support
@@ -261,7 +261,8 @@ def sample_slices(lnl, fit_at, nodes, start, priors, limits, settings, edge, che
             return (lambda probed: probed[2]), a.status == "sampled"
         return None
 
-    spacing = np.min(np.diff(np.unique(nodes))) if len(nodes) > 1 else 0.0
+    # the grid's typical spacing: an extra node (the coverage test's truth) leaves it as it is
+    spacing = np.median(np.diff(np.unique(nodes))) if len(nodes) > 1 else 0.0
     refined = set()
     # each pair is refined once and its brackets are closer: a guard, not a limit
     for _ in range(8 * len(nodes) + 8) if refine and support is not None else ():
