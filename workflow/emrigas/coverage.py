@@ -93,14 +93,16 @@ def valid_template(flux, stop_offset):
 def truth_quantiles(samples, weights, truth):
     """u_k = posterior mass below truth_k for each column k of weighted samples."""
     w = np.asarray(weights, float) / np.sum(weights)
-    return np.array([np.sum(w[samples[:, k] < truth[k]]) for k in range(samples.shape[1])])
+    # clipped: a sum of normalised weights can exceed 1 by round-off
+    return np.clip([np.sum(w[samples[:, k] < truth[k]]) for k in range(samples.shape[1])],
+                   0.0, 1.0)
 
 
 def truth_lnl_quantile(logl, weights, lnl_truth):
     """v = posterior mass with ln L below ln L(truth) (uniform over injections if the
     likelihood is the data's; module docstring)."""
     w = np.asarray(weights, float) / np.sum(weights)
-    return float(np.sum(w[np.asarray(logl) < lnl_truth]))
+    return float(min(np.sum(w[np.asarray(logl) < lnl_truth]), 1.0))
 
 
 def prior_draws_below_best(box, like, lnl_best, rng, draws=2000):
