@@ -138,15 +138,16 @@ def flux_at_spin(a, kind, ub, xb, pp, r_max):
 
 @njit(cache=True, error_model="numpy")
 def edot_and_omega(a, r, kind, xb, cx, r_max, pre):
-    """(total flux Edot_inf + Edot_hor per unit (M2/M1)^2, Omega [1/M1]) at radius r from a
-    ``flux_at_spin`` slice, sharing one square root (the inspiral's hot path).
+    """(total flux Edot_inf + Edot_hor per unit (M2/M1)^2, Omega [1/M1], Omega^(1/3)) at radius
+    r from a ``flux_at_spin`` slice, sharing one square root and one cube root (the hot path of
+    the inspiral and of the fast ln L, whose waveform amplitude needs Omega^(2/3) too).
 
     For r > r_max: 4PN plus the table-minus-PN offset at r_max decaying as (r_max / r)^{9/2}.
     """
     sr = math.sqrt(r)
     om = 1.0 / (r * sr + a)
     if kind == FLUX_PN:
-        return edot_pn(a, r), om
+        return edot_pn(a, r), om, np.cbrt(om)
     if r <= r_max:
         x = (pre[1] - 1.0 / sr) / (pre[1] - pre[2])
         j = _interval(xb, x)
@@ -156,8 +157,8 @@ def edot_and_omega(a, r, kind, xb, cx, r_max, pre):
             ratio = ratio * xx + cx[j, n]
     else:
         ratio = edot_pn_ratio(a, r) + pre[0] * (r_max / r) ** 4.5
-    om3 = om * om * om
-    return 6.4 * om3 * np.cbrt(om) * ratio, om  # 32/5 v^10 = 32/5 Omega^(10/3)
+    third = np.cbrt(om)
+    return 6.4 * om * om * om * third * ratio, om, third  # 32/5 v^10 = 32/5 Omega^(10/3)
 
 
 @njit(cache=True)

@@ -41,15 +41,17 @@ from .waveform import envelope_node, observed_frequency, sky_frame
 
 
 @njit(cache=True, error_model="numpy")
-def _panel_nodes(r_top, r_bot, x, a, q, flux, cx, pre, tp, tb, tc, g1, om):
-    """Fill g1 with -dt/dr [M1/M1] and om with Omega [1/M1] at the panel's Gauss nodes in r;
-    False where the template is outside its regime: |Ldot_env| > MAX_TORQUE_RATIO |Ldot_GW|
-    (the perturbative, GW-driven inspiral the template and this quadrature assume)."""
+def _panel_nodes(r_top, r_bot, x, a, q, flux, cx, pre, tp, tb, tc, g1, om, third):
+    """Fill g1 with -dt/dr [M1/M1], om with Omega [1/M1] and third with Omega^(1/3) at the
+    panel's Gauss nodes in r; False where the template is outside its regime: |Ldot_env| >
+    MAX_TORQUE_RATIO |Ldot_GW| (the perturbative, GW-driven inspiral the template and this
+    quadrature assume)."""
     fk, _, xb, _, r_max = flux
     half, mid = 0.5 * (r_top - r_bot), 0.5 * (r_top + r_bot)
     for j in range(x.size):
         r = mid + half * x[j]
-        gw, env, om[j] = torques_at(r, a, q, fk, xb, cx, r_max, pre, POWER_LAW, tp, tb, tc)
+        gw, env, om[j], third[j] = torques_at(r, a, q, fk, xb, cx, r_max, pre, POWER_LAW, tp, tb,
+                                              tc)
         if not abs(env) <= MAX_TORQUE_RATIO * abs(gw):
             return False
         g1[j] = -dL_dr(a, r) / (gw + env)
@@ -230,19 +232,21 @@ def _window_products(plunge, ch, n_filled):
 def _panel_integrals(jmat, w, g1, om, g2, t_part, phi_part):
     """Fill g2 = g1 Omega and the cumulative integrals from the panel's top, t_part = J g1 and
     phi_part = J g2 (per unit half-width); returns the whole panel's (w . g1, w . g2). Loops,
-    not ``@``: at 12 nodes the BLAS calls and their temporaries cost more than the sums."""
+    not ``@``: at 12 nodes the BLAS calls and their temporaries cost more than the sums. The
+    products accumulate column by column (``jmat`` is stored transposed, J^T), so that the
+    inner loop over nodes has no reduction and compiles to vector instructions, in the same
+    order of additions as row-by-row dot products."""
     nq = w.size
-    for k in range(nq):
-        g2[k] = g1[k] * om[k]
     total1 = total2 = 0.0
     for j in range(nq):
-        acc1 = acc2 = 0.0
-        for k in range(nq):
-            acc1 += jmat[j, k] * g1[k]
-            acc2 += jmat[j, k] * g2[k]
-        t_part[j], phi_part[j] = acc1, acc2
+        g2[j] = g1[j] * om[j]
+        t_part[j] = phi_part[j] = 0.0
         total1 += w[j] * g1[j]
         total2 += w[j] * g2[j]
+    for k in range(nq):
+        for j in range(nq):
+            t_part[j] += jmat[k, j] * g1[k]
+            phi_part[j] += jmat[k, j] * g2[k]
     return total1, total2
 
 
@@ -278,10 +282,10 @@ def _fast_terms(theta, r_stop, layout, flux, quad, noise, data, het, plunge):
     (increasing times [s]: the end of the data, the edges of the Tukey taper over [0, t_w]
     and of the plunge window, and last T_obs) is split there, so that no integrand has a kink
     or jump inside a panel; the integrand carries the window squared, as the FFT reference
-    does, times 1 - chi^2. ``flux`` = ``FluxModel.args``; ``quad`` = ``gauss_legendre``;
-    ``noise`` = ``NoiseModel.kernel_args``; ``data`` = ``InjectionData.kernel_args``; ``het``
-    = (T_p [s], C_p, index of the first direct sample) of
-    ``heterodyne.summary_coefficients``; ``plunge`` = ``InjectionData.plunge_args``: the
+    does, times 1 - chi^2. ``flux`` = ``FluxModel.args``; ``quad`` = ``gauss_legendre`` with
+    J transposed; ``noise`` = ``NoiseModel.kernel_args``; ``data`` =
+    ``InjectionData.kernel_args``; ``het`` = (T_p [s], C_p, index of the first direct sample)
+    of ``heterodyne.summary_coefficients``; ``plunge`` = ``InjectionData.plunge_args``: the
     template's strain at the window's samples enters the lag-kernel sums. Returns nans
     outside the template's regime.
     """
@@ -300,7 +304,7 @@ def _fast_terms(theta, r_stop, layout, flux, quad, noise, data, het, plunge):
     tb = np.zeros(2)
     tc = np.zeros((4, 1))
     nq = x.size
-    g1, om, g2 = np.empty(nq), np.empty(nq), np.empty(nq)
+    g1, om, g2, third = np.empty(nq), np.empty(nq), np.empty(nq), np.empty(nq)
     t_nodes, phi_nodes = np.empty(nq), np.empty(nq)
     work = np.empty(nq + 1)
     samples = np.zeros((2, plunge[3].size))
@@ -313,7 +317,7 @@ def _fast_terms(theta, r_stop, layout, flux, quad, noise, data, het, plunge):
     icut = 0
     while True:
         r_bot, ib_next = _panel_bottom(bounds, ib, r_top, r_stop)
-        if not _panel_nodes(r_top, r_bot, x, a, q, flux, cx, pre, tp, tb, tc, g1, om):
+        if not _panel_nodes(r_top, r_bot, x, a, q, flux, cx, pre, tp, tb, tc, g1, om, third):
             return np.nan, np.nan, np.nan
         half = 0.5 * (r_top - r_bot)
         dt_whole = 0.0
@@ -326,6 +330,7 @@ def _fast_terms(theta, r_stop, layout, flux, quad, noise, data, het, plunge):
             r_bot = 0.5 * (r_top + r_bot) + half * x_cut
             half = 0.5 * (r_top - r_bot)
             g1[:], om[:] = _resample_panel(g1, coef, x, x_cut), _resample_panel(om, coef, x, x_cut)
+            third[:] = np.cbrt(om)
         dt_panel, dphi_panel = _panel_integrals(jmat, w, g1, om, g2, t_nodes, phi_nodes)
         for j in range(nq):
             t_nodes[j] = t_top + half * t_nodes[j]
@@ -335,7 +340,7 @@ def _fast_terms(theta, r_stop, layout, flux, quad, noise, data, het, plunge):
             envelope_part = 1.0 - plunge_chi(t_s, edges) ** 2
             if envelope_part == 0.0:  # inside the window the exact sums take it all
                 continue
-            e1, e2, doppler, f = envelope_node(t_s, om[j], m1_s, m2_over_d, sky)
+            e1, e2, doppler, f = envelope_node(t_s, om[j], m1_s, m2_over_d, sky, third[j])
             wt = half * w[j] * g1[j] * m1_s * tukey_weight(t_s, t_w, taper) ** 2 * envelope_part
             hh += wt * (abs(e1) ** 2 + abs(e2) ** 2) / psd_value(f, noise_code, t_obs_yr)
             if t_s < d_end:
@@ -409,7 +414,8 @@ class FastLikelihood:
         self.data, self.flux, self.stop_offset = data, flux, float(stop_offset)
         if not 2 <= nq < _M.size:
             raise ValueError(f"nq = {nq}: the Legendre recurrences hold 2 to {_M.size - 1} nodes")
-        self.quad = gauss_legendre(nq)
+        x, w, jmat, coef = gauss_legendre(nq)
+        self.quad = (x, w, np.ascontiguousarray(jmat.T), coef)  # J^T: ``_panel_integrals``
         if noise_terms is None:
             het, offset = NO_NOISE, 0.0
         else:

@@ -43,16 +43,17 @@ STATUS_MAX_STEPS = 2
 
 @njit(cache=True, error_model="numpy")
 def torques_at(r, a, q, fk, xb, cx, r_max, pre, tk, tp, tb, tc):
-    """(Ldot_GW, Ldot_env, Omega) per unit M2 at radius r [M1]; flux from ``flux_at_spin``."""
-    edot, om = edot_and_omega(a, r, fk, xb, cx, r_max, pre)
+    """(Ldot_GW, Ldot_env, Omega, Omega^(1/3)) per unit M2 at radius r [M1]; flux from
+    ``flux_at_spin``."""
+    edot, om, third = edot_and_omega(a, r, fk, xb, cx, r_max, pre)
     ldot_gw = -q * edot / om
-    return ldot_gw, ldot_env(a, r, q, tk, tp, tb, tc), om
+    return ldot_gw, ldot_env(a, r, q, tk, tp, tb, tc), om, third
 
 
 @njit(cache=True)
 def rhs(r, a, q, fk, xb, cx, r_max, pre, tk, tp, tb, tc):
     """(dr/dt, dPhi_phi/dt) of the inspiral at radius r [M1] (the equations above)."""
-    gw, env, om = torques_at(r, a, q, fk, xb, cx, r_max, pre, tk, tp, tb, tc)
+    gw, env, om, _ = torques_at(r, a, q, fk, xb, cx, r_max, pre, tk, tp, tb, tc)
     return (gw + env) / dL_dr(a, r), om
 
 

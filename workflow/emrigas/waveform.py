@@ -40,13 +40,28 @@ def pattern_functions(cos_d, phi_d, psi):
 def sky_frame(theta_s, phi_s, theta_k, phi_k):
     """The sky position's and spin's trigonometry that the response needs, once per source:
     (cos, sin theta_S; cos, sin theta_K; cos, sin phi_S; cos, sin phi_K;
-    cos, sin (phi_K - phi_S); L.n)."""
+    cos, sin (phi_K - phi_S); L.n), then the coefficients (c0, c1, c2) of the five quantities
+    ``antenna`` needs as c0 + c1 cos(phibar) + c2 sin(phibar): cos theta_d, the detector-frame
+    y and x (c0 = 0 for x), and the polarisation's up and dn components."""
     cs, ss = math.cos(theta_s), math.sin(theta_s)
     ck, sk = math.cos(theta_k), math.sin(theta_k)
     cps, sps = math.cos(phi_s), math.sin(phi_s)
     cpk, spk = math.cos(phi_k), math.sin(phi_k)
     c_ks, s_ks = cpk * cps + spk * sps, spk * cps - cpk * sps
-    return np.array([cs, ss, ck, sk, cps, sps, cpk, spk, c_ks, s_ks, cs * ck + ss * sk * c_ks])
+    ln = cs * ck + ss * sk * c_ks
+    h3 = 0.5 * SQRT3
+    # cos theta_d = cs / 2 - h3 ss cos(phibar - phi_S); y = h3 cs + ss cos(phibar - phi_S) / 2;
+    # x = ss sin(phibar - phi_S); up = ck / 2 - h3 sk cos(phibar - phi_K) - (L.n) cos theta_d;
+    # dn = sk ss s_ks / 2 - h3 cos(phibar) (ck ss sps - cs sk spk)
+    #      - h3 sin(phibar) (cs sk cpk - ck ss cps)  (Cutler 1998)
+    cd = (0.5 * cs, -h3 * ss * cps, -h3 * ss * sps)
+    return np.array([cs, ss, ck, sk, cps, sps, cpk, spk, c_ks, s_ks, ln,
+                     cd[0], cd[1], cd[2],
+                     h3 * cs, 0.5 * ss * cps, 0.5 * ss * sps,
+                     0.0, -ss * sps, ss * cps,
+                     0.5 * ck - ln * cd[0], -h3 * sk * cpk - ln * cd[1], -h3 * sk * spk - ln * cd[2],
+                     0.5 * sk * ss * s_ks, -h3 * (ck * ss * sps - cs * sk * spk),
+                     -h3 * (cs * sk * cpk - ck * ss * cps)])
 
 
 @njit(cache=True, error_model="numpy")
@@ -57,29 +72,28 @@ def antenna(t, sky):
     The detector azimuth phi_d = phibar + atan2(y, x) and the polarisation angle
     psi = atan2(up, dn) enter only as cos and sin of 2 phi_d and 2 psi, which follow from
     x, y, up, dn algebraically (cos 2 atan2(y, x) = (x^2 - y^2) / (x^2 + y^2), ...), and channel
-    II's phi_d - pi/4 turns (cos, sin) 2 phi_d into (sin, -cos): one sine and one cosine per
-    time instead of sixteen trigonometric calls.
+    II's phi_d - pi/4 turns (cos, sin) 2 phi_d into (sin, -cos): one sine, one cosine and one
+    division per time instead of sixteen trigonometric calls, the two normalisations
+    (x^2 + y^2, up^2 + dn^2) applied once to the products.
     """
-    cs, ss, ck, sk, cps, sps, cpk, spk, c_ks, s_ks = sky[:10]
     phibar = 2.0 * math.pi * t / YRSID_SI
     cb, sb = math.cos(phibar), math.sin(phibar)
-    cbs, sbs = cb * cps + sb * sps, sb * cps - cb * sps  # cos, sin (phibar - phi_S)
-    cbk = cb * cpk + sb * spk  # cos (phibar - phi_K)
-    h3 = 0.5 * SQRT3
-    cos_d = 0.5 * cs - h3 * ss * cbs
-    y, x = h3 * cs + 0.5 * ss * cbs, ss * sbs
-    rr = x * x + y * y
-    c2a, s2a = ((x * x - y * y) / rr, 2.0 * x * y / rr) if rr > 0.0 else (1.0, 0.0)
+    cos_d = sky[11] + sky[12] * cb + sky[13] * sb
+    y = sky[14] + sky[15] * cb + sky[16] * sb
+    x = sky[18] * cb + sky[19] * sb
+    up = sky[20] + sky[21] * cb + sky[22] * sb
+    dn = sky[23] + sky[24] * cb + sky[25] * sb
+    rr, pp = x * x + y * y, up * up + dn * dn
+    c2a, s2a = (x * x - y * y, 2.0 * x * y) if rr > 0.0 else (1.0, 0.0)
+    c2p, s2p = (dn * dn - up * up, 2.0 * up * dn) if pp > 0.0 else (1.0, 0.0)
+    norm = 1.0 / ((rr if rr > 0.0 else 1.0) * (pp if pp > 0.0 else 1.0))
     c2b, s2b = cb * cb - sb * sb, 2.0 * sb * cb
     c2f, s2f = c2b * c2a - s2b * s2a, s2b * c2a + c2b * s2a
-    up = 0.5 * ck - h3 * sk * cbk - cos_d * (ck * cs + sk * ss * c_ks)
-    dn = (0.5 * sk * ss * s_ks - h3 * cb * (ck * ss * sps - cs * sk * spk)
-          - h3 * sb * (cs * sk * cpk - ck * ss * cps))
-    pp = up * up + dn * dn
-    c2p, s2p = ((dn * dn - up * up) / pp, 2.0 * up * dn / pp) if pp > 0.0 else (1.0, 0.0)
-    half = 0.5 * (1.0 + cos_d * cos_d)
-    return (half * c2f * c2p - cos_d * s2f * s2p, half * c2f * s2p + cos_d * s2f * c2p,
-            half * s2f * c2p + cos_d * c2f * s2p, half * s2f * s2p - cos_d * c2f * c2p, cbs)
+    half = 0.5 * (1.0 + cos_d * cos_d) * norm
+    cos_d_n = cos_d * norm
+    return (half * c2f * c2p - cos_d_n * s2f * s2p, half * c2f * s2p + cos_d_n * s2f * c2p,
+            half * s2f * c2p + cos_d_n * c2f * s2p, half * s2f * s2p - cos_d_n * c2f * c2p,
+            cb * sky[4] + sb * sky[5])
 
 
 @njit(cache=True)
@@ -90,12 +104,15 @@ def _antenna(t, theta_s, phi_s, theta_k, phi_k):
 
 
 @njit(cache=True, error_model="numpy")
-def envelope_node(t, om, m1_s, m2_over_d, sky):
+def envelope_node(t, om, m1_s, m2_over_d, sky, om_third=-1.0):
     """Complex envelopes H_I, H_II, the Doppler phase Phi_D [rad] and f_gw [Hz] at time t [s]
-    for orbital frequency ``om`` [1/M1], a ``sky_frame`` and ``m2_over_d`` = M2 [s] / D [s].
+    for orbital frequency ``om`` [1/M1], a ``sky_frame`` and ``m2_over_d`` = M2 [s] / D [s];
+    ``om_third`` = om^(1/3) where the caller has it (a cube root costs as much as the rest).
     The strain of channel alpha is Re[H_alpha e^{i (2 Phi_phi + Phi_D)}]."""
     f_gw = om / (math.pi * m1_s)
-    amp = 0.5 * SQRT3 * np.cbrt(om * om) * m2_over_d
+    if om_third < 0.0:
+        om_third = np.cbrt(om)
+    amp = 0.5 * SQRT3 * om_third * om_third * m2_over_d
     fp1, fx1, fp2, fx2, cbs = antenna(t, sky)
     doppler = 2.0 * math.pi * f_gw * AU_S * sky[1] * cbs
     ln = sky[10]
