@@ -138,14 +138,18 @@ noise:
 # its own noise realisation and its posterior computed in slices of fixed n, n_step apart
 # (emrigas.slices), with nlive live points per slice. With no posterior to refine them for, each
 # injection's heterodyne keeps n_bins bins (noise.order 4: 129 points; case 2 <n|h> within
-# 0.0015 of the exact FFT after the correction).
+# 0.0015 of the exact FFT after the correction). nlive: injection 2's slice at its true n
+# (2026-12-20, README "Noisy data ...") gave ln I 1.3 above the converged value (3-6 quoted
+# errors) at 100 live points with 8 or 25 slices per move, and at 300 with 8. It agreed
+# within 0.3 at 600 with 8 (two seeds; ~600k calls, 4.4x those at 100) and at 200 or 300 with
+# 25 (0.7-1.0 M calls). I(n) weights the nodes, so a bias that differs between them skews n.
 coverage:
   case: case2_analytic
   n_injections: 100
   half_width_sigma: 5.0
   n_range: [2.0, 8.0]
   n_step: 1.0
-  nlive: 100
+  nlive: 600
   seed: 2026
   n_bins: 32
 
