@@ -42,7 +42,7 @@ def sky_frame(theta_s, phi_s, theta_k, phi_k):
     (cos, sin theta_S; cos, sin theta_K; cos, sin phi_S; cos, sin phi_K;
     cos, sin (phi_K - phi_S); L.n), then the coefficients (c0, c1, c2) of the five quantities
     ``antenna`` needs as c0 + c1 cos(phibar) + c2 sin(phibar): cos theta_d, the detector-frame
-    y and x (c0 = 0 for x), and the polarisation's up and dn components."""
+    y, x (whose c0 = 0 is not stored) and the polarisation's up and dn components."""
     cs, ss = math.cos(theta_s), math.sin(theta_s)
     ck, sk = math.cos(theta_k), math.sin(theta_k)
     cps, sps = math.cos(phi_s), math.sin(phi_s)
@@ -58,7 +58,7 @@ def sky_frame(theta_s, phi_s, theta_k, phi_k):
     return np.array([cs, ss, ck, sk, cps, sps, cpk, spk, c_ks, s_ks, ln,
                      cd[0], cd[1], cd[2],
                      h3 * cs, 0.5 * ss * cps, 0.5 * ss * sps,
-                     0.0, -ss * sps, ss * cps,
+                     -ss * sps, ss * cps,
                      0.5 * ck - ln * cd[0], -h3 * sk * cpk - ln * cd[1], -h3 * sk * spk - ln * cd[2],
                      0.5 * sk * ss * s_ks, -h3 * (ck * ss * sps - cs * sk * spk),
                      -h3 * (cs * sk * cpk - ck * ss * cps)])
@@ -80,9 +80,9 @@ def antenna(t, sky):
     cb, sb = math.cos(phibar), math.sin(phibar)
     cos_d = sky[11] + sky[12] * cb + sky[13] * sb
     y = sky[14] + sky[15] * cb + sky[16] * sb
-    x = sky[18] * cb + sky[19] * sb
-    up = sky[20] + sky[21] * cb + sky[22] * sb
-    dn = sky[23] + sky[24] * cb + sky[25] * sb
+    x = sky[17] * cb + sky[18] * sb
+    up = sky[19] + sky[20] * cb + sky[21] * sb
+    dn = sky[22] + sky[23] * cb + sky[24] * sb
     rr, pp = x * x + y * y, up * up + dn * dn
     c2a, s2a = (x * x - y * y, 2.0 * x * y) if rr > 0.0 else (1.0, 0.0)
     c2p, s2p = (dn * dn - up * up, 2.0 * up * dn) if pp > 0.0 else (1.0, 0.0)
