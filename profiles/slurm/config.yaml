@@ -39,7 +39,7 @@ set-resources:
     runtime: 240
     mem_mb: 4000
   coverage_injection:
-    runtime: 240
+    runtime: 480         # 600 live points per slice: injection 0 took 39 min on the 2-core EPYC
     mem_mb: 3000
   residual:
     runtime: 30

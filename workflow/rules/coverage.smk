@@ -31,7 +31,7 @@ rule coverage_injection:
         index=r"\d+",
     threads: 1
     resources:
-        runtime=240,
+        runtime=480,
         mem_mb=3000,
     log:
         "logs/coverage_injection/{index}.log",
