@@ -1,0 +1,122 @@
+"""One coverage injection's slice at its true n, sampled again under other sampler settings:
+does its ln I or the truth's quantiles depend on the slice box's width, the live points or
+the slices per move (README, "The coverage (P-P) test")?
+
+The injection is rebuilt from the workflow's own files: `results/coverage/injections/<i>.nc`
+(its truth and noise seed) and the coverage case's fit, trajectory and distance. The rebuild
+is checked against the file: the same ln L at the truth, and the same coverage box. Its slice
+at the true n is then the fit with n held there and the workflow's procedure (pilot, edge
+test: ``slices.sample_slices`` on that one node, with the box as support), once per setting.
+
+Run: `python benchmarks/coverage_slice.py --index 2 --runs 8:100:8 16:100:8 8:600:8
+[--seed 0] [--cpu 1]`. Each run is half-width (sigma):nlive:slices per move. Prints one JSON
+line per run: calls, rounds, ln I and its error, the best ln L, the truth's ln L below it, and
+the truth's quantile in each parameter's marginal of the slice.
+"""
+
+import argparse
+import json
+import os
+import tempfile
+import time
+from pathlib import Path
+
+import numpy as np
+import xarray as xr
+import yaml
+
+ROOT = Path(__file__).resolve().parents[1]
+
+
+def main():
+    parser = argparse.ArgumentParser(description=__doc__.split("\n")[0])
+    parser.add_argument("--index", type=int, default=2, help="coverage injection index")
+    parser.add_argument("--runs", nargs="+", default=["8:100:8"],
+                        help="settings, each half-width:nlive:walks")
+    parser.add_argument("--seed", type=int, default=0, help="added to the injection's seed")
+    parser.add_argument("--cpu", type=int, default=None, help="pin to this CPU")
+    args = parser.parse_args()
+    runs = []
+    for spec in args.runs:
+        try:
+            width, nlive, walks = spec.split(":")
+            runs.append((float(width), int(nlive), int(walks)))
+        except ValueError:
+            parser.error(f"--runs {spec!r}: expected half-width:nlive:walks, e.g. 8:100:8")
+    path = ROOT / f"results/coverage/injections/{args.index}.nc"
+    if not path.exists():
+        parser.error(f"{path} is missing: run `snakemake {path.relative_to(ROOT)}` first")
+    if args.cpu is not None:
+        os.sched_setaffinity(0, {args.cpu})
+
+    from emrigas.coverage import coverage_box, truth_quantiles
+    from emrigas.heterodyne import noise_dataset, noise_terms
+    from emrigas.likelihood import case_likelihood, case_likelihood_from_files
+    from emrigas.parameters import INDEX, PARAMETERS, case_at, physical_limits
+    from emrigas.slices import case_fit_at, sample_slices
+
+    n_index = INDEX["n"]
+    cfg = yaml.safe_load((ROOT / "config/config.yaml").read_text())
+    cov = cfg["coverage"]
+    with xr.open_dataset(path) as ds:
+        truth = ds["injection"].values
+        lower_file = ds["prior_lower"].values
+        noise_seed, lnl_file = int(ds.attrs["noise_seed"]), float(ds["truth_lnl"])
+    base_case = dict(cfg["cases"][cov["case"]])
+    res = ROOT / "results" / cov["case"]
+    base = case_likelihood_from_files(base_case, res / "injection/trajectory.nc",
+                                      res / "distance.nc", cfg["flux"], cfg["trajectory"],
+                                      cfg["waveform"])
+    limits = physical_limits(base.flux.spin_range, cfg["sampler"]["reference_prior"])
+    spec = dict(cfg["sampler"]["priors"], **base_case.get("priors", {}))
+    explicit = {k: v for k, v in spec.items() if isinstance(v, list) and k != "n"}
+    with xr.open_dataset(res / "fit_torque.nc") as fit:
+        center = fit["theta_best"].values
+        sigma = np.full(len(PARAMETERS), np.nan)
+        sigma[[PARAMETERS.index(p) for p in fit["parameter"].values]] = fit["sigma"].values
+    box = coverage_box(center, sigma, cov["half_width_sigma"], cov["n_range"], limits, explicit)
+    if not np.allclose(box.extent()[0], lower_file):
+        raise SystemExit(f"{path}: its box is not the one the current fit gives; rerun it")
+    case = case_at(base_case, truth)
+    case["torque"] = {"source": "power_law", "A": float(truth[INDEX["A"]]),
+                      "n": float(truth[n_index])}
+    inspiral = base.template_inspiral(truth)
+    clean = case_likelihood(case, inspiral, truth[INDEX["D_L"]], base.flux, cfg["trajectory"],
+                            cfg["waveform"], expected=(truth[INDEX["A"]], truth[n_index]))
+    het = {k: cfg["noise"][k] for k in ("refine_to_s", "order", "direct_s")}
+    het["n_bins"] = cov["n_bins"]
+    like = case_likelihood(case, inspiral, truth[INDEX["D_L"]], base.flux, cfg["trajectory"],
+                           cfg["waveform"], expected=(truth[INDEX["A"]], truth[n_index]),
+                           noisy=noise_terms(noise_dataset(clean, noise_seed, het, {})))
+    lnl_truth = like.fast(truth)
+    if not abs(lnl_truth - lnl_file) < 1e-3:
+        raise SystemExit(f"{path}: ln L(truth) {lnl_truth} here against {lnl_file} in the file")
+    fit_at = case_fit_at(like, list(explicit), limits, cfg["sampler"]["box_floor"])
+    lower, upper = box.extent()
+    priors = {k: v for k, v in spec.items() if k not in explicit and k != "n"}
+    priors.update({k: [float(lower[INDEX[k]]), float(upper[INDEX[k]])] for k in explicit})
+    for width, nlive, walks in runs:
+        settings = {k: cfg["sampler"][k] for k in ("bound", "sample", "dlogz")}
+        settings.update(nlive=nlive, walks=walks)
+        t0 = time.perf_counter()
+        with tempfile.TemporaryDirectory() as tmp:
+            (s,) = sample_slices(like.fast, fit_at, np.array([truth[n_index]]), truth,
+                                 dict(priors, default_width_sigma=width), limits, settings,
+                                 cfg["sampler"]["edge"], tmp, {"benchmark": args.index},
+                                 seed=args.index + args.seed, support=box)
+        out = {"index": args.index, "half_width_sigma": width, "nlive": nlive, "walks": walks,
+               "seed": args.index + args.seed, "status": s.status,
+               "wall_s": round(time.perf_counter() - t0, 1)}
+        if s.status == "sampled":
+            u = truth_quantiles(s.theta, s.weights / s.weights.sum(), truth)
+            best = float(np.max(s.logl))
+            out.update(calls=s.calls, rounds=s.rounds, contained=s.contained,
+                       ln_int_l=s.ln_int_l, error=s.error, best_lnl=best,
+                       truth_below_best=best - lnl_truth,
+                       truth_quantile={p: round(float(q), 4) for p, q in
+                                       zip(PARAMETERS, u) if p != "n"})
+        print(json.dumps(out), flush=True)
+
+
+if __name__ == "__main__":
+    main()
