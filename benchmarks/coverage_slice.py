@@ -49,10 +49,10 @@ def main():
     if args.cpu is not None:
         os.sched_setaffinity(0, {args.cpu})
 
-    from emrigas.coverage import coverage_box, truth_quantiles
-    from emrigas.heterodyne import noise_dataset, noise_terms
-    from emrigas.likelihood import case_likelihood, case_likelihood_from_files
-    from emrigas.parameters import INDEX, PARAMETERS, case_at, physical_limits
+    from emrigas.coverage import (coverage_box, fit_center_sigma, injection_likelihoods,
+                                  truth_quantiles)
+    from emrigas.likelihood import case_likelihood_from_files
+    from emrigas.parameters import INDEX, PARAMETERS, physical_limits
     from emrigas.slices import case_fit_at, sample_slices
 
     n_index = INDEX["n"]
@@ -71,23 +71,14 @@ def main():
     spec = dict(cfg["sampler"]["priors"], **base_case.get("priors", {}))
     explicit = {k: v for k, v in spec.items() if isinstance(v, list) and k != "n"}
     with xr.open_dataset(res / "fit_torque.nc") as fit:
-        center = fit["theta_best"].values
-        sigma = np.full(len(PARAMETERS), np.nan)
-        sigma[[PARAMETERS.index(p) for p in fit["parameter"].values]] = fit["sigma"].values
+        center, sigma = fit_center_sigma(fit)
     box = coverage_box(center, sigma, cov["half_width_sigma"], cov["n_range"], limits, explicit)
     if not np.allclose(box.extent()[0], lower_file):
         raise SystemExit(f"{path}: its box is not the one the current fit gives; rerun it")
-    case = case_at(base_case, truth)
-    case["torque"] = {"source": "power_law", "A": float(truth[INDEX["A"]]),
-                      "n": float(truth[n_index])}
-    inspiral = base.template_inspiral(truth)
-    clean = case_likelihood(case, inspiral, truth[INDEX["D_L"]], base.flux, cfg["trajectory"],
-                            cfg["waveform"], expected=(truth[INDEX["A"]], truth[n_index]))
     het = {k: cfg["noise"][k] for k in ("refine_to_s", "order", "direct_s")}
     het["n_bins"] = cov["n_bins"]
-    like = case_likelihood(case, inspiral, truth[INDEX["D_L"]], base.flux, cfg["trajectory"],
-                           cfg["waveform"], expected=(truth[INDEX["A"]], truth[n_index]),
-                           noisy=noise_terms(noise_dataset(clean, noise_seed, het, {})))
+    _, _, like = injection_likelihoods(base, base_case, truth, cfg["trajectory"],
+                                       cfg["waveform"], het, noise_seed)
     lnl_truth = like.fast(truth)
     if not abs(lnl_truth - lnl_file) < 1e-3:
         raise SystemExit(f"{path}: ln L(truth) {lnl_truth} here against {lnl_file} in the file")

@@ -41,8 +41,36 @@ the likelihood's secondary maxima (case2_analytic's binary: a median deficit of 
 
 import numpy as np
 
-from .parameters import PARAMETERS, PERIODIC, in_domain
+from .heterodyne import noise_dataset, noise_terms
+from .likelihood import case_likelihood
+from .parameters import INDEX, PARAMETERS, PERIODIC, case_at, in_domain
 from .sampling import initial_box
+
+
+def fit_center_sigma(fit):
+    """(best fit, Fisher sigma) of a torque-model fit Dataset as 12-vectors; sigma is NaN for
+    the parameters the fit leaves out (those a case samples directly)."""
+    sigma = np.full(len(PARAMETERS), np.nan)
+    sigma[[PARAMETERS.index(p) for p in fit["parameter"].values]] = fit["sigma"].values
+    return fit["theta_best"].values, sigma
+
+
+def injection_likelihoods(base, base_case, truth, traj_cfg, wf_cfg, het, noise_seed):
+    """A coverage injection's data: the power-law template at ``truth`` (12-vector) of
+    ``base_case``'s binary, with ``base`` (the coverage case's ``CaseLikelihood``) giving its
+    flux and inspiral; returns (noise-free likelihood, noise Dataset of seed ``noise_seed``
+    with the heterodyne settings ``het`` and no posterior to refine its bins, the likelihood
+    of template plus that noise)."""
+    a, n = float(truth[INDEX["A"]]), float(truth[INDEX["n"]])
+    case = case_at(base_case, truth)
+    case["torque"] = {"source": "power_law", "A": a, "n": n}
+    inspiral = base.template_inspiral(truth)
+    d_l = truth[INDEX["D_L"]]
+    clean = case_likelihood(case, inspiral, d_l, base.flux, traj_cfg, wf_cfg, expected=(a, n))
+    noise = noise_dataset(clean, noise_seed, het, {})
+    like = case_likelihood(case, inspiral, d_l, base.flux, traj_cfg, wf_cfg, expected=(a, n),
+                           noisy=noise_terms(noise))
+    return clean, noise, like
 
 
 def coverage_box(center, sigma, half_width, n_range, limits, explicit=None):

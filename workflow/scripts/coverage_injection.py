@@ -10,12 +10,12 @@ import shutil
 import numpy as np
 import xarray as xr
 
-from emrigas.coverage import (coverage_box, draw_injection, prior_draws_below_best,
+from emrigas.coverage import (coverage_box, draw_injection, fit_center_sigma,
+                              injection_likelihoods, prior_draws_below_best,
                               truth_lnl_quantile, truth_quantiles, valid_template)
-from emrigas.heterodyne import noise_dataset, noise_terms
 from emrigas.io import rule_logging, write_netcdf
-from emrigas.likelihood import case_likelihood, case_likelihood_from_files
-from emrigas.parameters import INDEX, PARAMETERS, case_at, physical_limits
+from emrigas.likelihood import case_likelihood_from_files
+from emrigas.parameters import INDEX, PARAMETERS, physical_limits
 from emrigas.slices import (GRID, case_fit_at, cdf_on_grid, combine, sample_slices,
                             slices_dataset)
 
@@ -26,9 +26,7 @@ N = INDEX["n"]
 cov, index = dict(sm.params.coverage), int(sm.wildcards.index)
 base_case = dict(sm.params.case)
 with xr.open_dataset(sm.input.fit) as fit:
-    center = fit["theta_best"].values
-    sigma = np.full(len(PARAMETERS), np.nan)
-    sigma[[PARAMETERS.index(p) for p in fit["parameter"].values]] = fit["sigma"].values
+    center, sigma = fit_center_sigma(fit)
 base = case_likelihood_from_files(base_case, sm.input.trajectory, sm.input.distance,
                                   sm.params.flux, sm.params.trajectory, sm.params.waveform)
 limits = physical_limits(base.flux.spin_range, sm.params.reference_prior)
@@ -39,17 +37,10 @@ truth, tries = draw_injection(box, rng, valid_template(base.flux, base.stop_offs
 log.info("injection %d after %d draws: %s", index, tries,
          dict(zip(PARAMETERS, np.round(truth, 8).tolist())))
 
-case = case_at(base_case, truth)
-case["torque"] = {"source": "power_law", "A": float(truth[10]), "n": float(truth[11])}
-inspiral = base.template_inspiral(truth)
-clean = case_likelihood(case, inspiral, truth[5], base.flux, sm.params.trajectory,
-                        sm.params.waveform, expected=(truth[10], truth[11]))
 het = dict(sm.params.heterodyne, n_bins=cov["n_bins"])
 noise_seed = int(cov["seed"]) * 100003 + index
-noise = noise_dataset(clean, noise_seed, het, {})  # no posterior yet: the starting bins
-like = case_likelihood(case, inspiral, truth[5], base.flux, sm.params.trajectory,
-                       sm.params.waveform, expected=(truth[10], truth[11]),
-                       noisy=noise_terms(noise))
+clean, noise, like = injection_likelihoods(base, base_case, truth, sm.params.trajectory,
+                                           sm.params.waveform, het, noise_seed)
 snr = float(np.sqrt(clean.fast.data.dd))
 log.info("optimal SNR %.2f; <n|n>/n_dof %.5f", snr, noise.attrs["nn_over_n_dof"])
 
