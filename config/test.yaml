@@ -34,6 +34,7 @@ sampler:
   nlive: 60
   bound: multi
   sample: rslice
+  walks: 8       # slices per move, as in config.yaml (dynesty's default 15 doubles the calls)
   dlogz: 1.0
   maxcall: 400000
   checkpoint_every: 2
@@ -63,7 +64,7 @@ coverage:
   support_bisections: 1
   stop_outside: 1
   nlive: 40
-  maxcall: 40000     # per slice and round: the tests check the plumbing, not convergence
+  maxcall: 20000     # per slice and round: the tests check the plumbing, not convergence
   seed: 7
 
 # Disk-model inversion of the (A, n) posterior (paper Sec. V, Fig. 7): log-uniform priors.

@@ -13,6 +13,12 @@ def pytest_addoption(parser):
 
 
 def pytest_collection_modifyitems(config, items):
+    # The suite runs on two pytest-xdist workers (pyproject.toml): the tests sharing one of
+    # these module-scoped fixtures (the whole-DAG run, the local SLURM cluster) go to one
+    # worker, or each worker would build it again.
+    for item in items:
+        for name in {"test_dag", "cluster"} & set(getattr(item, "fixturenames", ())):
+            item.add_marker(pytest.mark.xdist_group(name))
     if config.getoption("--run-slurm"):
         return
     skip = pytest.mark.skip(reason="needs --run-slurm (starts a local SLURM cluster as root)")
