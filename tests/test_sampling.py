@@ -331,6 +331,22 @@ def test_box_maps_z_to_theta_and_truncates_at_limits():
     assert box.log_volume == pytest.approx(expect + (n - 1) * np.log(8.0) + np.log(1.0))
 
 
+def test_missed_names_the_bounds_a_point_lies_beyond():
+    """``Box.missed`` of a point 5 sigma out along one whitened direction and outside the
+    direct phi_K range names exactly those two coordinates with their values and bounds, and
+    of the centre nothing (the coverage log's reason why a slice box lacks the truth)."""
+    n = len(PARAMETERS)
+    cov = np.diag(np.linspace(1, 2, n) ** 2) * 1e-6
+    center = np.full(n, 0.5)
+    box = _box(center, cov, 4.0, {"phi_K": [1.0, 2.0]})
+    assert box.missed(box.theta(np.r_[np.zeros(n - 1), 1.5])[0]) == {}
+    x = np.zeros(n - 1)
+    x[3] = 5.0
+    theta = box.theta(np.r_[x, 2.5])[0]
+    assert box.missed(theta) == {"z3": (pytest.approx(5.0), -4.0, 4.0),
+                                 "phi_K": (2.5, 1.0, 2.0)}
+
+
 def test_limit_check_rejects_either_side_and_keeps_the_bounds():
     """The sampler's compiled limit test: a value below its lower or above its upper limit is
     outside, the limits themselves are inside (a strict or one-sided comparison would cut

@@ -59,12 +59,16 @@ def test_slices_recover_the_analytic_ridge(tmp_path):
     I(n_k), within the scatter the slices' errors cause. Fails if a slice's box volume is
     dropped (ln I off by sum ln s_i: ~ -76), if n is not held (the slices then sample a 12th
     direction), or if the mixture's weights are not I(n_k) times the trapezoid's (theta_0's
-    CDF then moves by ~0.1)."""
+    CDF then moves by ~0.1). Each node's record of whether its box (+-8 widths about the
+    ridge, never widened here) holds the start moved to its n is that condition computed
+    from the ridge: it fails if the box is tested against the fit or the unmoved start."""
     nodes = np.linspace(0.0, 4.0, 6)
     start = exact_fit(1.5, []).theta
     slices = sample_slices(lnl, exact_fit, nodes, start, {"default_width_sigma": 8.0}, LIMITS,
                            SETTINGS, EDGE, tmp_path, {"test": "ridge"}, seed=2)
     assert [s.status for s in slices] == ["sampled"] * nodes.size
+    holds = [int(np.all(np.abs(start[OTHERS] - centre(n)) <= 8.0 * widths(n))) for n in nodes]
+    assert 0 in holds and 1 in holds and [s.holds_start for s in slices] == holds
     for s in slices:
         assert np.all(s.theta[:, N] == s.n)
         assert abs(s.ln_int_l - ln_i(s.n)) < 3 * s.error + 0.05

@@ -390,10 +390,14 @@ def test_noise_study_and_coverage_targets_run(test_dag):
         # the ln L rank of each truth among its posterior's, one per injection
         v = pp["truth_lnl_quantile"].values
         assert v.shape == (2,) and np.all((v >= 0) & (v <= 1))
+        in_box = pp["truth_in_its_node_box"].values
     for index in (0, 1):  # sliced in n: the truth's n is a node, sampled, inside the box
         with xr.open_dataset(work / f"results/coverage/injections/{index}.nc") as inj:
             at_truth = inj["node_n"].values == inj["injection"].sel(parameter="n").values
             assert inj["node_status"].values[at_truth].tolist() == ["sampled"]
+            # whether that slice's box held the truth, recorded per node and in pp.nc
+            assert inj["node_box_holds_start"].values[at_truth].tolist() == [in_box[index]]
+            assert in_box[index] in (0, 1)
             assert np.all((inj["samples"] >= inj["prior_lower"])
                           & (inj["samples"] <= inj["prior_upper"]))
     assert (work / "results/coverage/pp.png").stat().st_size > 10_000

@@ -126,6 +126,14 @@ class Box:
         x = self.coordinates_of(self.wrapped(theta))
         return bool(np.all((x >= self.lower) & (x <= self.upper))) and self.inside_limits(theta)
 
+    def missed(self, theta):
+        """{sampling coordinate: (its value at theta, lower, upper)} of the bounds theta lies
+        beyond (empty if ``contains``, physical limits aside)."""
+        x = self.coordinates_of(self.wrapped(theta))
+        return {name: (float(v), float(lo), float(hi))
+                for name, v, lo, hi in zip(self.coordinates, x, self.lower, self.upper)
+                if not lo <= v <= hi}
+
     def inside_limits(self, theta):
         return all(lo <= theta[PARAMETERS.index(name)] <= hi for name, lo, hi in self.limits)
 

@@ -95,8 +95,10 @@ def case_fit_at(case_like, explicit, limits, box_floor):
 @dataclass
 class Slice:
     """One node: n, why it holds what it holds, the fit's ln L, ln I = ln int L dtheta' over
-    the slice and its error, the slice's samples (12-vectors) with their weights, its cost
-    and whether its last round was contained."""
+    the slice and its error, the slice's samples (12-vectors) with their weights, its cost,
+    whether its last round was contained, and whether its last box held the start moved to
+    this n (1 or 0; -1 where not sampled): at the true n of an injection a box without the
+    truth pins the truth's quantiles at 0 or 1."""
 
     n: float
     status: str  # 'sampled', 'outside the support', 'fit failed' or 'not computed'
@@ -111,6 +113,7 @@ class Slice:
     contained: bool = True
     theta_fit: np.ndarray = None
     message: str = ""
+    holds_start: int = -1
 
 
 def node_order(nodes, n_start):
@@ -223,15 +226,20 @@ def sample_slices(lnl, fit_at, nodes, start, priors, limits, settings, edge, che
             like, box, fit.theta, settings, edge, limits,
             os.path.join(checkpoint_dir, f"node{k}"), dict(identity, n=n), seed=seed * 1009 + k,
             checkpoint_every=1e9, log=log)
+        at = np.array(start, float)
+        at[N] = n
         s = Slice(n, "sampled", profile_lnl=float(fit.lnl),
                   ln_int_l=float(res["logz"][-1] + run_box.log_volume),
                   error=float(res["logzerr"][-1]), theta=run_box.theta(res["samples"]),
                   weights=weights_of(res), logl=np.asarray(res["logl"]),
                   calls=int(sum(r["n_likelihood_calls"] for r in rounds)),
-                  rounds=len(rounds), contained=not rounds[-1]["touched"], theta_fit=fit.theta)
+                  rounds=len(rounds), contained=not rounds[-1]["touched"], theta_fit=fit.theta,
+                  holds_start=int(run_box.contains(at)))
         log.info("slice n = %.4g: profile ln L %.3f, ln I %.3f +- %.3f, %d calls in %d "
-                 "round(s)%s", n, s.profile_lnl, s.ln_int_l, s.error, s.calls, s.rounds,
-                 "" if s.contained else ", still touching its box")
+                 "round(s)%s%s", n, s.profile_lnl, s.ln_int_l, s.error, s.calls, s.rounds,
+                 "" if s.contained else ", still touching its box",
+                 f"; its box does not hold the start: {run_box.missed(at)}"
+                 if n == start[N] and not s.holds_start else "")
         return s
 
     order = node_order(nodes, start[N])
@@ -399,6 +407,9 @@ def slices_dataset(slices, mix, attrs, seed=0, draws=2000):
          "node_calls": ("node", [s.calls for s in slices], one),
          "node_rounds": ("node", [s.rounds for s in slices], one),
          "node_contained": ("node", np.array([s.contained for s in slices], np.int8), one),
+         "node_box_holds_start": ("node", np.array([s.holds_start for s in slices], np.int8),
+                                  dict(one, long_name="the node's last box holds the start "
+                                       "(the truth) moved to this n: 1, 0, or -1 not sampled")),
          "node_theta_fit": (("node", "parameter"), fits, {"units": "see parameter_units"}),
          "samples": (("sample", "parameter"), mix.theta[pick], {
              "units": "see parameter_units",

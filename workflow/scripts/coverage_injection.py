@@ -64,6 +64,12 @@ mix = combine(slices, rng=np.random.default_rng([cov["seed"], index, 2]), suppor
 u = truth_quantiles(mix.theta, mix.weights, truth)
 kept = [s for s in slices if s.status in GRID]
 u[N] = cdf_on_grid([s.n for s in kept], [s.ln_int_l for s in kept], truth[N])
+at_truth = [s for s in slices if s.n == truth[N]]
+in_box = int(at_truth[0].holds_start) if at_truth else -1
+if in_box != 1:
+    log.warning("the slice at the true n = %.4g was not sampled in a box holding the truth "
+                "(node_box_holds_start %d): its quantiles are bounded by that box", truth[N],
+                in_box)
 lnl_truth = like.fast(truth)
 v = truth_lnl_quantile(mix.logl, mix.weights, lnl_truth)
 best = max(float(np.max(s.logl)) for s in slices if s.status == "sampled")
@@ -73,6 +79,7 @@ ds = slices_dataset(slices, mix, {"case": sm.params.case_name, "injection_index"
                                   "noise_seed": noise_seed, "snr_optimal": snr,
                                   "nn_over_n_dof": noise.attrs["nn_over_n_dof"],
                                   "draws": tries, "sampler_settings": settings,
+                                  "truth_in_its_node_box": in_box,
                                   "edge_test": dict(sm.params.edge), "seed": index},
                     seed=index)
 pu = {"units": "see parameter_units"}

@@ -14,7 +14,7 @@ from emrigas.plotting import pp_figure, save_figure
 sm = snakemake  # noqa: F821
 log = rule_logging(sm)
 
-quantiles, lnl_quantiles, truths, snr, calls, below = [], [], [], [], [], []
+quantiles, lnl_quantiles, truths, snr, calls, below, in_box = [], [], [], [], [], [], []
 for path in sm.input.injections:
     with xr.open_dataset(path) as ds:
         names = [str(n) for n in ds["parameter"].values]
@@ -24,6 +24,7 @@ for path in sm.input.injections:
         snr.append(ds.attrs["snr_optimal"])
         calls.append(int(ds.attrs["n_likelihood_calls"]))
         below.append(ds["prior_draw_lnl_below_best"].values)
+        in_box.append(int(ds.attrs["truth_in_its_node_box"]))
 q, v = np.array(quantiles), np.array(lnl_quantiles)
 p, combined = ks_pvalues(q)
 p_lnl = float(ks_pvalues(v[:, None])[0][0])
@@ -31,6 +32,9 @@ log.info("%d injections; KS p-values %s; combined (Fisher) %.4f; ln L of the tru
          "(diagnostic) %.4f", q.shape[0], dict(zip(names, np.round(p, 3).tolist())), combined,
          p_lnl)
 share = np.array([np.mean(b < 12.0) for b in below])
+outside = [k for k, b in enumerate(in_box) if b != 1]
+log.info("injections whose slice at the true n was not sampled in a box holding the truth: "
+         "%d %s", len(outside), outside)
 log.info("prior draws with ln L within 12 of the best posterior sample: median share %.2g over "
          "injections (max %.2g); median ln L deficit of a draw %.3g", np.median(share),
          share.max(), np.median([np.median(b) for b in below]))
@@ -45,6 +49,9 @@ ds = xr.Dataset(
      "prior_draws_median_below": ("injection", [float(np.median(b)) for b in below], {
          "units": "1", "long_name": "median over prior draws of ln L(best sample) - ln L"}),
      "likelihood_calls": ("injection", calls, {"units": "1"}),
+     "truth_in_its_node_box": ("injection", np.array(in_box, np.int8), {
+         "units": "1", "long_name": "the slice at the true n was sampled in a box holding the "
+         "truth: 1, 0 (its quantiles are bounded by the box), -1 not sampled"}),
      "ks_pvalue": ("parameter", p, {"units": "1", "long_name": "KS test against U[0, 1]"}),
      "truth_lnl_quantile": ("injection", v, {"units": "1", "long_name":
                             "posterior mass with ln L below the truth's (emrigas.coverage)"})},
