@@ -10,8 +10,9 @@ test: ``slices.sample_slices`` on that one node, with the box as support), once 
 
 Run: `python benchmarks/coverage_slice.py --index 2 --runs 8:100:8 16:100:8 8:600:8
 [--seed 0] [--cpu 1]`. Each run is half-width (sigma):nlive:slices per move. Prints one JSON
-line per run: calls, rounds, ln I and its error, the best ln L, the truth's ln L below it, and
-the truth's quantile in each parameter's marginal of the slice.
+line per run: calls, rounds, whether the slice's last box holds the truth, ln I and its
+error, the best ln L, the truth's ln L below it, and the truth's quantile in each
+parameter's marginal of the slice.
 """
 
 import argparse
@@ -102,7 +103,7 @@ def main():
             u = truth_quantiles(s.theta, s.weights / s.weights.sum(), truth)
             best = float(np.max(s.logl))
             out.update(calls=s.calls, rounds=s.rounds, contained=s.contained,
-                       ln_int_l=s.ln_int_l, error=s.error, best_lnl=best,
+                       box_holds_truth=bool(s.holds_start), ln_int_l=s.ln_int_l, error=s.error, best_lnl=best,
                        truth_below_best=best - lnl_truth,
                        truth_quantile={p: round(float(q), 4) for p, q in
                                        zip(PARAMETERS, u) if p != "n"})
