@@ -487,7 +487,7 @@ def _pilot(like, box, center, settings, edge, limits, checkpoint_dir, identity, 
     curved degeneracy is then contained by the first full round instead of by several. With
     ``edge["pilot_rescale"]`` the whitened coordinates are first rescaled to the pilot's
     widths (``pilot_scales``; module docstring) and their bounds set in the new ones."""
-    from dynesty.utils import quantile
+    from dynesty.utils import get_neff_from_logwt, quantile
 
     soft = [(name, side, 0.0) for k, name in enumerate(box.coordinates)
             for side, hard in (("lower", box.hard_lower[k]), ("upper", box.hard_upper[k]))
@@ -501,21 +501,21 @@ def _pilot(like, box, center, settings, edge, limits, checkpoint_dir, identity, 
                      "limits": wide.limits})
     ck = checkpoint_for(checkpoint_dir, 0, run_id, log)
     res, info = run(Posterior(like, wide), pset, ck, seed, checkpoint_every, log)
-    w = weights_of(res)
+    w, ess = weights_of(res), get_neff_from_logwt(res["logwt"])
     x = res["samples"]
     lo, hi = box.lower.copy(), box.upper.copy()
     nw = len(box.white)
     scale = pilot_scales(x[:, :nw], w) if edge.get("pilot_rescale") and nw else None
     if scale is not None:
         log.info("pilot (effective sample size %.0f): posterior sd of the Fisher coordinates "
-                 "z0..z%d: %s; the full rounds sample z_k / sd_k", 1.0 / np.sum(w**2), nw - 1,
+                 "z0..z%d: %s; the full rounds sample z_k / sd_k", ess, nw - 1,
                  " ".join(f"{v:.3g}" for v in scale))
         x = x.copy()
         x[:, :nw] /= scale
         box = replace(box, basis=box.basis * scale)
     elif edge.get("pilot_rescale") and nw:
         log.warning("pilot: too few effective samples (%.0f) for the widths of the %d "
-                    "whitened coordinates; the Fisher box is kept", 1.0 / np.sum(w**2), nw)
+                    "whitened coordinates; the Fisher box is kept", ess, nw)
     for k in range(lo.size):
         q_lo, q_hi = quantile(x[:, k], [0.001, 0.999], weights=w)
         margin = 0.25 * (q_hi - q_lo)
@@ -604,6 +604,7 @@ def posterior_dataset(res, box, rounds, truth, best, fisher_sigma, settings, edg
     parameters with units, the box of every round (in the sampling coordinates, with the
     basis, and its extent in each parameter) with its edge fractions, ln Z, the summary."""
     import xarray as xr
+    from dynesty.utils import get_neff_from_logwt
 
     free, names = box.free, box.names
     w = weights_of(res)
@@ -677,7 +678,7 @@ def posterior_dataset(res, box, rounds, truth, best, fisher_sigma, settings, edg
         "pilot_calls": int(sum(r["n_likelihood_calls"] for r in rounds if r.get("pilot"))),
         "contained": not last["touched"],
         "stopped_by_maxcall": bool(last["stopped_by_maxcall"]),
-        "effective_sample_size": float(1.0 / np.sum(weights_of(res) ** 2)),
+        "effective_sample_size": float(get_neff_from_logwt(res["logwt"])),
         "touching": [f"{n} {s} {f:.3f}" for n, s, f in last["touched"]] or "none",
         "sampler": "dynesty", "sampler_settings": {k: settings[k] for k in SAMPLER_KEYS
                                                    if k in settings},
