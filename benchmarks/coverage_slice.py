@@ -9,7 +9,10 @@ at the true n is then the fit with n held there and the workflow's procedure (pi
 test: ``slices.sample_slices`` on that one node, with the box as support), once per setting.
 
 Run: `python benchmarks/coverage_slice.py --index 2 --runs 8:100:8 16:100:8 8:600:8
-[--seed 0] [--cpu 1]`. Each run is half-width (sigma):nlive:slices per move. Prints one JSON
+[--seed 0] [--cpu 1] [--line 21]`. With `--line K` it first prints the fit at the true n
+(as the slice makes it, from the truth) and ln L minus the fit's at K points on the straight
+line from the fit to the truth, with the exact FFT ln L minus the fast one at both ends: a
+line that dips far below both ends shows the truth on another maximum of ln L than the fit. Each run is half-width (sigma):nlive:slices per move. Prints one JSON
 line per run: calls, rounds, whether the slice's last box holds the truth, ln I and its
 error, the best ln L, the truth's ln L below it, and the truth's quantile in each
 parameter's marginal of the slice.
@@ -36,6 +39,8 @@ def main():
                         help="settings, each half-width:nlive:walks")
     parser.add_argument("--seed", type=int, default=0, help="added to the injection's seed")
     parser.add_argument("--cpu", type=int, default=None, help="pin to this CPU")
+    parser.add_argument("--line", type=int, default=0,
+                        help="points of ln L on the line from the true-n fit to the truth")
     args = parser.parse_args()
     runs = []
     for spec in args.runs:
@@ -84,6 +89,17 @@ def main():
     if not abs(lnl_truth - lnl_file) < 1e-3:
         raise SystemExit(f"{path}: ln L(truth) {lnl_truth} here against {lnl_file} in the file")
     fit_at = case_fit_at(like, list(explicit), limits, cfg["sampler"]["box_floor"])
+    if args.line:
+        fit = fit_at(truth[n_index], [("the truth", truth)])
+        steps = np.linspace(0.0, 1.0, args.line)
+        along = [like.fast(fit.theta + s * (truth - fit.theta)) - fit.lnl for s in steps]
+        print(json.dumps({"index": args.index, "fit_lnl": fit.lnl,
+                          "truth_below_fit": fit.lnl - lnl_truth,
+                          "fit": dict(zip(PARAMETERS, fit.theta.tolist())),
+                          "line": {f"{s:.3f}": round(v, 3) for s, v in zip(steps, along)},
+                          "exact_minus_fast": {"fit": like.exact(fit.theta) - fit.lnl,
+                                               "truth": like.exact(truth) - lnl_truth}}),
+              flush=True)
     lower, upper = box.extent()
     priors = {k: v for k, v in spec.items() if k not in explicit and k != "n"}
     priors.update({k: [float(lower[INDEX[k]]), float(upper[INDEX[k]])] for k in explicit})
