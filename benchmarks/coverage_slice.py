@@ -10,9 +10,11 @@ test: ``slices.sample_slices`` on that one node, with the box as support), once 
 
 Run: `python benchmarks/coverage_slice.py --index 2 --runs 8:100:8 16:100:8 8:600:8
 [--seed 0] [--cpu 1] [--line 21]`. With `--line K` it first prints the fit at the true n
-(as the slice makes it, from the truth) and ln L minus the fit's at K points on the straight
-line from the fit to the truth, with the exact FFT ln L minus the fast one at both ends: a
-line that dips far below both ends shows the truth on another maximum of ln L than the fit. Each run is half-width (sigma):nlive:slices per move. Prints one JSON
+(as the slice makes it, from the truth), the optimiser's ln L at each accepted step from the
+truth, ln L minus the fit's at K points on the straight line from the fit to the truth, and
+the exact FFT ln L minus the fast one at both ends. A chord that dips far below both ends
+while the optimiser climbs from the truth in small steps shows a curved ridge joining them
+(a second maximum would stop the climb). Each run is half-width (sigma):nlive:slices per move. Prints one JSON
 line per run: calls, rounds, whether the slice's last box holds the truth, ln I and its
 error, the best ln L, the truth's ln L below it, and the truth's quantile in each
 parameter's marginal of the slice.
@@ -57,6 +59,7 @@ def main():
 
     from emrigas.coverage import (coverage_box, fit_center_sigma, injection_likelihoods,
                                   truth_quantiles)
+    from emrigas.fisher import fit_model
     from emrigas.likelihood import case_likelihood_from_files
     from emrigas.parameters import INDEX, PARAMETERS, physical_limits
     from emrigas.slices import case_fit_at, sample_slices
@@ -89,13 +92,15 @@ def main():
     if not abs(lnl_truth - lnl_file) < 1e-3:
         raise SystemExit(f"{path}: ln L(truth) {lnl_truth} here against {lnl_file} in the file")
     fit_at = case_fit_at(like, list(explicit), limits, cfg["sampler"]["box_floor"])
-    if args.line:
-        fit = fit_at(truth[n_index], [("the truth", truth)])
+    if args.line:  # the fit case_fit_at makes at the true n, with its trace
+        fit = fit_model(like, "torque", [("the truth", truth)], list(explicit) + ["n"], limits)
         steps = np.linspace(0.0, 1.0, args.line)
         along = [like.fast(fit.theta + s * (truth - fit.theta)) - fit.lnl for s in steps]
         print(json.dumps({"index": args.index, "fit_lnl": fit.lnl,
                           "truth_below_fit": fit.lnl - lnl_truth,
                           "fit": dict(zip(PARAMETERS, fit.theta.tolist())),
+                          "climb_from_truth": [[stage, k, round(v - fit.lnl, 3)]
+                                               for stage, k, v in fit.trace],
                           "line": {f"{s:.3f}": round(v, 3) for s, v in zip(steps, along)},
                           "exact_minus_fast": {"fit": like.exact(fit.theta) - fit.lnl,
                                                "truth": like.exact(truth) - lnl_truth}}),
