@@ -14,10 +14,10 @@ Run: `python benchmarks/coverage_slice.py --index 2 --runs 8:100:8 16:100:8 8:60
 truth, ln L minus the fit's at K points on the straight line from the fit to the truth, and
 the exact FFT ln L minus the fast one at both ends. A chord that dips far below both ends
 while the optimiser climbs from the truth in small steps shows a curved ridge joining them
-(a second maximum would stop the climb). Each run is half-width (sigma):nlive:slices per move. Prints one JSON
-line per run: calls, rounds, whether the slice's last box holds the truth, ln I and its
-error, the best ln L, the truth's ln L below it, and the truth's quantile in each
-parameter's marginal of the slice.
+(a second maximum would stop the climb). Each run is half-width (sigma):nlive:slices per
+move. Prints one JSON line per run: calls, rounds, whether the slice's last box holds the
+truth, ln I and its error, the best ln L, the truth's ln L below it, and the truth's
+quantile in each parameter's marginal of the slice.
 """
 
 import argparse
@@ -59,7 +59,6 @@ def main():
 
     from emrigas.coverage import (coverage_box, fit_center_sigma, injection_likelihoods,
                                   truth_quantiles)
-    from emrigas.fisher import fit_model
     from emrigas.likelihood import case_likelihood_from_files
     from emrigas.parameters import INDEX, PARAMETERS, physical_limits
     from emrigas.slices import case_fit_at, sample_slices
@@ -92,8 +91,8 @@ def main():
     if not abs(lnl_truth - lnl_file) < 1e-3:
         raise SystemExit(f"{path}: ln L(truth) {lnl_truth} here against {lnl_file} in the file")
     fit_at = case_fit_at(like, list(explicit), limits, cfg["sampler"]["box_floor"])
-    if args.line:  # the fit case_fit_at makes at the true n, with its trace
-        fit = fit_model(like, "torque", [("the truth", truth)], list(explicit) + ["n"], limits)
+    if args.line:  # the fit the slice at the true n starts from, with its trace
+        fit = fit_at(truth[n_index], [("the truth", truth)])
         steps = np.linspace(0.0, 1.0, args.line)
         along = [like.fast(fit.theta + s * (truth - fit.theta)) - fit.lnl for s in steps]
         print(json.dumps({"index": args.index, "fit_lnl": fit.lnl,
@@ -124,7 +123,8 @@ def main():
             u = truth_quantiles(s.theta, s.weights / s.weights.sum(), truth)
             best = float(np.max(s.logl))
             out.update(calls=s.calls, rounds=s.rounds, contained=s.contained,
-                       box_holds_truth=bool(s.holds_start), ln_int_l=s.ln_int_l, error=s.error, best_lnl=best,
+                       box_holds_truth=bool(s.holds_start), ln_int_l=s.ln_int_l,
+                       error=s.error, best_lnl=best,
                        truth_below_best=best - lnl_truth,
                        truth_quantile={p: round(float(q), 4) for p, q in
                                        zip(PARAMETERS, u) if p != "n"})

@@ -61,7 +61,7 @@ def test_slices_recover_the_analytic_ridge(tmp_path):
     direction), or if the mixture's weights are not I(n_k) times the trapezoid's (theta_0's
     CDF then moves by ~0.1). Each node's record of whether its box (+-8 widths about the
     ridge, never widened here) holds the start moved to its n is that condition computed
-    from the ridge: it fails if the box is tested against the fit or the unmoved start."""
+    from the ridge: it fails if the box is tested against the node's fit instead."""
     nodes = np.linspace(0.0, 4.0, 6)
     start = exact_fit(1.5, []).theta
     slices = sample_slices(lnl, exact_fit, nodes, start, {"default_width_sigma": 8.0}, LIMITS,

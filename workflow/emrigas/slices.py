@@ -60,12 +60,13 @@ class InsideBox:
 class SliceFit:
     """The maximum of ln L at one n: theta (12-vector, n held), ln L there, the parameter
     indices of its box's whitened coordinates and the box's basis (12 x len(free), as
-    ``sampling.scaled_basis``)."""
+    ``sampling.scaled_basis``), and the optimiser's (stage, step, ln L) trace."""
 
     theta: np.ndarray
     lnl: float
     free: list
     basis: np.ndarray
+    trace: list = ()
 
 
 # the statuses of the nodes on the grid of n (a failed fit or a node not computed is not)
@@ -88,7 +89,8 @@ def case_fit_at(case_like, explicit, limits, box_floor):
         except FisherError as err:
             raise SliceFitError(str(err)) from None
         return SliceFit(fit.theta, float(fit.lnl), fit.free,
-                        scaled_basis(fit.free, fit.fisher.white_basis, fit.widths, box_floor))
+                        scaled_basis(fit.free, fit.fisher.white_basis, fit.widths, box_floor),
+                        fit.trace)
     return fit_at
 
 
