@@ -34,15 +34,24 @@ import yaml
 ROOT = Path(__file__).resolve().parents[1]
 
 
+METHODS = ("unif", "rwalk", "slice", "rslice")
+
+
 def slices_seed(text):
-    """argparse type of a --runs entry: 'slices:seed', two positive integers."""
+    """argparse type of a --runs entry: '[method:]slices:seed', a dynesty sampling method
+    (default: the config's) and two non-negative integers (slices >= 1)."""
+    *method, slices, seed = text.split(":")
     try:
-        slices, seed = (int(v) for v in text.split(":"))
+        if len(method) > 1:
+            raise ValueError
+        slices, seed = int(slices), int(seed)
     except ValueError:
-        raise argparse.ArgumentTypeError(f"{text!r}: expected slices:seed, e.g. 8:1") from None
-    if slices < 1 or seed < 0:
-        raise argparse.ArgumentTypeError(f"{text!r}: slices >= 1 and seed >= 0")
-    return slices, seed
+        raise argparse.ArgumentTypeError(
+            f"{text!r}: expected [method:]slices:seed, e.g. 8:1 or unif:1:1") from None
+    if slices < 1 or seed < 0 or (method and method[0] not in METHODS):
+        raise argparse.ArgumentTypeError(
+            f"{text!r}: method one of {', '.join(METHODS)}, slices >= 1 and seed >= 0")
+    return (method[0] if method else None), slices, seed
 
 
 def main():
@@ -96,18 +105,20 @@ def main():
         settings["nlive"] = args.nlive
     seed = sampler.get("seed", 0)
     runs = []
-    default_runs = [(settings.get("walks", 15), seed)] + ([] if args.edge_test else [(15, seed)])
-    for slices, run_seed in args.runs or default_runs:
+    default_runs = [(None, settings.get("walks", 15), seed)] + \
+        ([] if args.edge_test else [(None, 15, seed)])
+    for method, slices, run_seed in args.runs or default_runs:
+        run_settings = dict(settings, walks=slices, sample=method or settings["sample"])
         for rescale in (False, True) if args.edge_test else (None,):
             with tempfile.TemporaryDirectory() as tmp:
                 t0 = time.perf_counter()
                 if rescale is None:
-                    res, info = run(Posterior(like.fast, box), dict(settings, walks=slices),
+                    res, info = run(Posterior(like.fast, box), run_settings,
                                     str(Path(tmp) / "ck.pkl"), seed=run_seed)
                     run_box, calls = box, info["n_likelihood_calls"]
                 else:
                     res, run_box, rounds = sample_with_edge_test(
-                        like.fast, box, fit.theta, dict(settings, walks=slices),
+                        like.fast, box, fit.theta, run_settings,
                         dict(sampler["edge"], pilot_rescale=rescale), limits, tmp,
                         {"benchmark": args.case}, seed=run_seed, checkpoint_every=1e9)
                     calls = sum(r["n_likelihood_calls"] for r in rounds)
@@ -116,7 +127,8 @@ def main():
             theta = run_box.theta(res["samples"])[:, run_box.free]
             sd = np.sqrt(w @ (theta - w @ theta) ** 2)
             median = [float(quantile(col, [0.5], weights=w)[0]) for col in theta.T]
-            entry = {"slices": slices, "seed": run_seed, "nlive": settings["nlive"],
+            entry = {"sample": run_settings["sample"], "slices": slices, "seed": run_seed,
+                     "nlive": settings["nlive"],
                      "calls": calls, "wall_s": wall,
                      "logz": float(res["logz"][-1]), "logzerr": float(res["logzerr"][-1]),
                      "ln_int_L": float(res["logz"][-1] + run_box.log_volume),
@@ -130,7 +142,8 @@ def main():
     first = runs[0]
     key = "ln_int_L" if args.edge_test else "logz"
     against_first = [
-        {"slices": r["slices"], "seed": r["seed"], "pilot_rescale": r.get("pilot_rescale"),
+        {"sample": r["sample"], "slices": r["slices"], "seed": r["seed"],
+         "pilot_rescale": r.get("pilot_rescale"),
          "calls_ratio": r["calls"] / first["calls"],
          "wall_ratio": r["wall_s"] / first["wall_s"], "logz_difference": r[key] - first[key],
          "sd_ratio": {k: r["sd"][k] / first["sd"][k] for k in box.names},

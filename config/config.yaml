@@ -200,8 +200,14 @@ sampler:
   # the marginal's peak. The mass test alone missed a heavy tail: case2_analytic's posterior
   # at n = 4 held 30% of its mass beyond |z10| = 8 (the box's bound), 0.7% in the band, at a
   # density 15% of the peak (benchmarks/n_marginal.py's slices; 2026-12-19).
+  # face_tail: where both pass, a bound also moves where ln L on its face of the box comes
+  # within z^2 / 2 of its maximum, where a Gaussian holds face_tail of its mass beyond z
+  # sigma (4.77 for 1e-3: the mass tests' own level for a Gaussian, as 2% of the peak density
+  # lies 3.9 below it). Both mass tests passed the slice box of coverage injection 1 at its
+  # true n, whose truth, 5.4 below the fit, lay on a ridge that left the box through its
+  # faces (2026-12-20).
   edge: {share: 0.01, peak_share: 0.02, band: 0.02, widen: 3.0, max_rounds: 4, pilot_nlive: 60,
-         pilot_widen: 3.0, pilot_rescale: true}
+         pilot_widen: 3.0, pilot_rescale: true, face_tail: 1.0e-3}
   # The uniform A, n prior that ln B(torque : vacuum) is quoted for (the boxes sampled are
   # narrower; inference.csv gives ln B for both, and ln B scales as -ln(Delta A Delta n)).
   # A: the paper's disks have Type I amplitudes A_I = 6.7e-5 (case 1) to 2.0e-3 (case 3);

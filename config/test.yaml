@@ -44,7 +44,7 @@ sampler:
     A: [-1.0e-3, 1.0e-3]   # the short cases do not constrain the weak torques: sampled directly
     n: [0.0, 8.0]
   box_floor: 0.2
-  edge: {share: 0.01, peak_share: 0.02, band: 0.02, widen: 3.0, max_rounds: 2}
+  edge: {share: 0.01, peak_share: 0.02, band: 0.02, widen: 3.0, max_rounds: 2, face_tail: 1.0e-3}
   reference_prior:
     A: [-1.0e-2, 1.0e-2]
     n: [0.0, 10.0]

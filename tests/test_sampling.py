@@ -9,9 +9,10 @@ from scipy.special import i0e
 from emrigas.parameters import INDEX, PARAMETERS, TWO_PI
 from dataclasses import replace
 
-from emrigas.sampling import (Posterior, edge_fractions, equal_weight, initial_box,
-                              marginal_on_grid, outside_limits, pilot_scales, run,
-                              sample_with_edge_test, touching, weights_of, weighted_summary)
+from emrigas.sampling import (Posterior, edge_fractions, equal_weight, face_lnl_drop,
+                              face_maxima, initial_box, marginal_on_grid, outside_limits,
+                              pilot_scales, run, sample_with_edge_test, touching, weights_of,
+                              weighted_summary)
 
 SETTINGS = {"nlive": 200, "bound": "multi", "sample": "rslice", "dlogz": 0.1}
 EDGE = {"share": 0.01, "band": 0.02, "widen": 2.0, "max_rounds": 4}
@@ -253,6 +254,85 @@ def test_edge_test_sees_a_heavy_tail_cut_by_the_box():
                                                                          ("z0", "upper")]
     x[:, 0] = np.clip(rng.standard_normal(x.shape[0]), -7.9, 7.9)
     assert touching(box, edge_fractions(x, w, box, 0.02), 0.01, 0.02) == []
+
+
+class Banana:
+    """In z = (theta - 1) / 0.1: a unit Gaussian in z2..z11 and a thin ridge z1 = z0^2 / 2
+    (width 0.1 across it, sd 1.8 along z0). In a +-8 box the ridge leaves through the face
+    z1 = 8 at z0 = +-4 (2.2 sd), where ln L = -(4 / 1.8)^2 / 2 = -2.47; the other faces lie
+    far below the maximum: z1 = -8 at -3200, z0 = +-8 (the ridge at z1 = 32, outside the
+    box) at -0.5 (8 / 1.8)^2 - 0.5 (24 / 0.1)^2."""
+
+    SD0, THIN = 1.8, 0.1
+
+    def __call__(self, theta):
+        z = (theta - 1.0) / 0.1
+        return -0.5 * ((z[0] / self.SD0) ** 2 + ((z[1] - 0.5 * z[0] ** 2) / self.THIN) ** 2
+                       + z[2:] @ z[2:])
+
+
+def _banana_box():
+    return _box(np.ones(12), np.diag(np.full(12, 0.01)), 8.0)
+
+
+def test_face_maxima_of_a_curved_ridge():
+    """The highest ln L on each face, from starts drawn near it, against the analytic values
+    (class Banana): a search that only reports its start (a sample in the band, not on the
+    ridge's exit), starts off the face, or mixes up a coordinate or a side fails; with a floor
+    the search stops once above it, and ln L above the floor is returned."""
+    box = _banana_box()
+    post = Posterior(Banana(), box)
+    rng = np.random.default_rng(3)
+    x = rng.uniform(box.lower, box.upper, (5000, 12))
+    logl = np.array([post.loglike(v) for v in x])
+    faces = {(n, s): v for n, s, v in face_maxima(post, x, logl, 0.02, np.inf, maxiter=200)}
+    assert set(faces) == {(f"z{k}", s) for k in range(12) for s in ("lower", "upper")}
+    assert faces[("z1", "upper")] == pytest.approx(-0.5 * (4 / 1.8) ** 2, abs=1e-3)
+    assert faces[("z1", "lower")] == pytest.approx(-0.5 * 80**2, rel=1e-3)
+    assert faces[("z0", "upper")] == pytest.approx(-0.5 * ((8 / 1.8) ** 2 + 240**2), rel=1e-3)
+    assert faces[("z5", "lower")] == pytest.approx(-32.0, abs=1e-3)
+    near = np.abs(x[:, 1] - 8.0) < 0.32
+    assert logl[near].max() < faces[("z1", "upper")] - 50  # the search climbed
+    stopped = dict(((n, s), v) for n, s, v in face_maxima(post, x, logl, 0.02, -30.0))
+    assert -30.0 < stopped[("z1", "upper")] and stopped[("z5", "lower")] < -30.0
+    # a Gaussian holds 1e-3 beyond 3.0902 sigma, 1e-2 beyond 2.3263 (normal tables)
+    assert face_lnl_drop(1e-3) == pytest.approx(3.0902**2 / 2, abs=1e-3)
+    assert face_lnl_drop(1e-2) == pytest.approx(2.3263**2 / 2, abs=1e-3)
+
+
+@pytest.mark.slow
+def test_face_test_widens_a_face_that_ln_l_reaches(tmp_path):
+    """A Gaussian 3 times wider in z1 than the box's unit: at the +-8 faces ln L is only
+    (8 / 3)^2 / 2 = 3.56 below its maximum, above the level beyond which a Gaussian holds
+    1e-3 of its mass (4.77 below), while each band holds 0.1% of the mass, so the mass test
+    (share 1%; the density test is left out here, as it would see this Gaussian) passes the
+    box. The face test must flag both z1 faces and no other (the rest are 32 below), the box
+    must widen to +-24 in z1 only, and the second round's faces are clean, with z1's sd the
+    Gaussian's: a face test that never fires, fires on the unit faces, or is skipped after
+    the mass test passes fails. (A ridge that curves out of the box is what the face test is
+    for, but dynesty's own error on a thin curved ridge in 12 dimensions is larger than what
+    this test would measure: test_face_maxima_of_a_curved_ridge tests the search there
+    without the sampler.)"""
+    mu = np.ones(12)
+    cov = np.diag(np.full(12, 0.01))
+    box = _box(mu, cov)
+    cov[1, 1] = 0.3**2
+    edge = dict(EDGE, widen=3.0, face_tail=1e-3)
+    res, box, rounds = sample_with_edge_test(Gaussian(mu, cov), box, mu, SETTINGS, edge, {},
+                                             tmp_path, {"test": "face"}, seed=4)
+    first = rounds[0]
+    assert max(first["fractions"][0][1], first["fractions"][1][1]) < 0.01
+    drop = face_lnl_drop(1e-3)
+    assert sorted(f[:2] for f in first["faces"] if f[2] < drop) == [("z1", "lower"),
+                                                                    ("z1", "upper")]
+    assert sorted(t[:2] for t in first["touched"]) == [("z1", "lower"), ("z1", "upper")]
+    assert len(rounds) == 2 and not rounds[1]["touched"]
+    assert np.allclose(box.lower, np.r_[-8.0, -24.0, np.full(10, -8.0)])
+    assert np.allclose(box.upper, -box.lower)
+    assert min(f[2] for f in rounds[1]["faces"]) > drop
+    w = weights_of(res)
+    z1 = res["samples"][:, 1]
+    assert np.sqrt(w @ (z1 - w @ z1) ** 2) == pytest.approx(3.0, rel=0.1)
 
 
 def test_equal_weight_samples_match_the_weighted_ones(tmp_path):

@@ -142,6 +142,8 @@ properties:
                   description: "a touched bound moves this many times further from the best fit"}
           max_rounds: {type: integer, minimum: 1, maximum: 10, default: 3,
                        description: "runs at most (a posterior still touching is flagged)"}
+          face_tail: {type: number, exclusiveMinimum: 0, exclusiveMaximum: 0.5,
+                      description: "a soft bound also moves where ln L on its face of the box comes within z^2 / 2 of the maximum, where a Gaussian holds face_tail of its mass beyond z sigma (a ridge curving out of the box); absent: no face test"}
           pilot_nlive:
             description: "live points of a pilot run that sets the first box (0: no pilot; else, like nlive, more than twice the 12 dimensions)"
             default: 0

@@ -30,8 +30,11 @@ still touched after four rounds.
 than ``share`` of its mass within ``band`` x (box width) of a soft bound, or (``peak_share``) a
 density there above peak_share x its marginal's peak, has that bound moved
 ``widen`` times further from the best fit, and the run is repeated in the new box, for at
-most ``max_rounds`` rounds. Every round's box, edge fractions, ln Z and cost are kept; a
-posterior still touching after the last round is flagged (``contained = False``).
+most ``max_rounds`` rounds. Where neither criterion fires, the face test (``face_tail``,
+``face_maxima``) moves a bound on whose face of the box ln L comes within ``face_lnl_drop``
+of its maximum: a ridge that curves out of the box. Every round's box, edge fractions, face
+maxima, ln Z and cost are kept; a posterior still touching after the last round is flagged
+(``contained = False``).
 
 **Checkpoints.** Each round checkpoints every ``checkpoint_every`` seconds to
 ``<dir>/round<k>-<digest>.pkl``, where the digest hashes the likelihood's inputs, the sampler
@@ -263,6 +266,72 @@ def touching(box, fractions, share, peak_share=None):
                                  ("upper", fractions[1][k], box.hard_upper[k])):
             if not hard and (frac > share or (peak_share and frac > peak_share * peak[k])):
                 out.append((name, side, float(frac)))
+    return out
+
+
+def face_lnl_drop(tail):
+    """ln L_max - ln L on a box face beyond which a Gaussian posterior holds ``tail`` of its
+    mass: z^2 / 2 at the face z = Phi^-1(1 - tail) sigma from the peak (along its normal the
+    Gaussian's profile and marginal agree, whatever the dimension; 4.77 for 1e-3)."""
+    from scipy.stats import norm
+
+    return 0.5 * float(norm.isf(tail)) ** 2
+
+
+def face_maxima(post, samples, logl, band, floor, maxiter=40):
+    """[(coordinate, side, ln L)] per soft bound of ``post.box``: the highest ln L found on
+    that face of the box (the coordinate at its bound, the others inside the box) by L-BFGS-B
+    from two starts put on the face: the best fit (z = 0, direct coordinates at the middle of
+    their range) and the sample of highest ln L within band x (box width) of the bound; a
+    search stops once ln L exceeds ``floor`` (inf: full searches). The mass tests
+    (``touching``) miss a thin ridge that curves out of the box through its faces: along it
+    ln L stays near its maximum while little mass lies in any one coordinate's band. The
+    searches are local: a face's highest point can lie elsewhere (a coverage injection's
+    truth, 4.4 below the best sample, lay outside its box on a ridge whose crossing of the
+    faces neither start found)."""
+    from scipy.optimize import minimize
+
+    box = post.box
+    width = box.upper - box.lower
+    # ln L relative to the samples' best: L-BFGS-B's stopping test is relative to |ln L|,
+    # which is ~6e5 for noisy data
+    ref = float(np.max(logl[np.isfinite(logl)]))
+    center = np.clip(np.zeros(box.lower.size), box.lower, box.upper)
+    nw = len(box.white)
+    center[nw:] = 0.5 * (box.lower[nw:] + box.upper[nw:])
+    out = []
+    for k, name in enumerate(box.coordinates):
+        for side, bound, hard in (("lower", box.lower[k], box.hard_lower[k]),
+                                  ("upper", box.upper[k], box.hard_upper[k])):
+            if hard:
+                continue
+            near = np.flatnonzero((np.abs(samples[:, k] - bound) < band * width[k])
+                                  & np.isfinite(logl))
+            starts = [center] + ([samples[near[np.argmax(logl[near])]]] if near.size else [])
+            rest = [j for j in range(box.lower.size) if j != k]
+            best = -np.inf
+            for start in starts:
+                start = start.copy()
+                start[k] = bound
+
+                def neg(y, x=start):
+                    x = x.copy()
+                    x[rest] = y
+                    v = post.loglike(x) - ref
+                    return -v if np.isfinite(v) else 1e30
+
+                best = max(best, -neg(start[rest]))
+
+                def stop(intermediate_result):
+                    if -intermediate_result.fun > floor - ref:
+                        raise StopIteration
+
+                if best <= floor - ref:
+                    r = minimize(neg, start[rest], method="L-BFGS-B", callback=stop,
+                                 bounds=list(zip(box.lower[rest], box.upper[rest])),
+                                 options={"eps": 1e-4 * np.min(width), "maxiter": maxiter})
+                    best = max(best, -r.fun)
+            out.append((name, side, ref + float(best)))
     return out
 
 
@@ -537,6 +606,37 @@ def _pilot(like, box, center, settings, edge, limits, checkpoint_dir, identity, 
     return replace(box, lower=lo, upper=hi)
 
 
+def _face_test(post, res, box, frac, edge, log, k):
+    """The face test of round k (``face_maxima``): the touched bounds as ``touching`` lists
+    them, [(coordinate, side, ln L_max - ln L on the face)] and the ln L calls it made."""
+    lmax = float(np.max(res["logl"]))
+    drop = face_lnl_drop(edge["face_tail"])
+    counted = _Counted(post)
+    t0 = time.perf_counter()
+    faces = [(n, s, lmax - v) for n, s, v in face_maxima(counted, res["samples"], res["logl"],
+                                                          edge["band"], lmax - drop)]
+    coords = box.coordinates
+    touched = [(n, s, float(frac[0 if s == "lower" else 1][coords.index(n)]))
+               for n, s, d in faces if d < drop]
+    log.info("round %d face test (%d calls, %.0f s): ln L on the faces is lower than its "
+             "maximum by %s; faces within %.2f of it (where a Gaussian holds %g of its mass "
+             "beyond): %s", k, counted.calls, time.perf_counter() - t0,
+             ", ".join(f"{n} {s} {d:.3g}" for n, s, d in faces) or "(no soft bound)", drop,
+             edge["face_tail"], [t[:2] for t in touched] or "none")
+    return touched, faces, counted.calls
+
+
+class _Counted:
+    """A Posterior's box and ln L, counting the calls."""
+
+    def __init__(self, post):
+        self.box, self.post, self.calls = post.box, post, 0
+
+    def loglike(self, x):
+        self.calls += 1
+        return self.post.loglike(x)
+
+
 def sample_with_edge_test(like, box, center, settings, edge, limits, checkpoint_dir, identity,
                           seed=0, checkpoint_every=60.0, log=None):
     """Sample the posterior of ``like`` in ``box``, widening touched soft bounds and sampling
@@ -560,14 +660,18 @@ def sample_with_edge_test(like, box, center, settings, edge, limits, checkpoint_
         res, info = run(post, settings, ck, seed, checkpoint_every, log)
         frac = edge_fractions(res["samples"], weights_of(res), box, edge["band"])
         touched = touching(box, frac, edge["share"], edge.get("peak_share"))
-        rounds.append({"box": box, "fractions": frac, "touched": touched, "checkpoint": ck,
-                       "logz": float(res["logz"][-1]), "logzerr": float(res["logzerr"][-1]),
-                       **info})
         log.info("round %d: ln Z = %.3f +- %.3f, %d calls, %.0f s; bounds holding > %.3g of "
                  "the mass or a density > %s of the peak in their band (mass there): %s", k,
                  res["logz"][-1], res["logzerr"][-1], info["n_likelihood_calls"],
                  info["wall_time_s"], edge["share"], edge.get("peak_share", "(not tested)"),
                  touched or "none")
+        faces = []
+        if not touched and edge.get("face_tail"):
+            touched, faces, calls = _face_test(post, res, box, frac, edge, log, k)
+            info["n_likelihood_calls"] += calls
+        rounds.append({"box": box, "fractions": frac, "touched": touched, "faces": faces,
+                       "checkpoint": ck, "logz": float(res["logz"][-1]),
+                       "logzerr": float(res["logzerr"][-1]), **info})
         if not touched or k == edge["max_rounds"]:
             return res, box, rounds
         box = widen(box, touched, edge["widen"], limits, center)
@@ -596,6 +700,17 @@ def equal_weight(samples, weights, seed=0):
     from dynesty.utils import resample_equal
 
     return resample_equal(samples, weights, rstate=np.random.default_rng(seed))
+
+
+def _face_drops(rounds, side):
+    """(round, coordinate) array of each round's face test on one side (NaN: not tested)."""
+    out = np.full((len(rounds), len(rounds[-1]["box"].coordinates)), np.nan)
+    for r, rnd in enumerate(rounds):
+        coords = rnd["box"].coordinates
+        for name, s, drop in rnd.get("faces", ()):
+            if s == side:
+                out[r, coords.index(name)] = drop
+    return out
 
 
 def posterior_dataset(res, box, rounds, truth, best, fisher_sigma, settings, edge, attrs,
@@ -653,6 +768,12 @@ def posterior_dataset(res, box, rounds, truth, best, fisher_sigma, settings, edg
          "round_edge_upper": (("round", "coordinate"), np.array([r["fractions"][1] for r in rounds]),
                               {"units": "1", "long_name":
                                "posterior mass within band x width of the upper bound"}),
+         "round_face_lower": (("round", "coordinate"), _face_drops(rounds, "lower"),
+                              {"units": "1", "long_name": "ln L_max minus the highest ln L "
+                               "found on the lower face (NaN: not tested)"}),
+         "round_face_upper": (("round", "coordinate"), _face_drops(rounds, "upper"),
+                              {"units": "1", "long_name": "ln L_max minus the highest ln L "
+                               "found on the upper face (NaN: not tested)"}),
          "round_extent_lower": (("round", "parameter"), np.array([e[0][free] for e in extent]), pu),
          "round_extent_upper": (("round", "parameter"), np.array([e[1][free] for e in extent]), pu),
          "round_logz": ("round", [r["logz"] for r in rounds], {"units": "1"}),

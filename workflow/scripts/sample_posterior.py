@@ -54,7 +54,9 @@ write_netcdf(ds, sm.output.posterior, config={"case": case, "sampler": settings,
                                               "trajectory": sm.params.trajectory},
              inputs={"fit": sm.input.fit, "trajectory": sm.input.trajectory,
                      "distance": sm.input.distance, "noise": noise or "none"},
-             # -inf: outside the template's domain; NaN: a parameter not in the Fisher matrix
-             allow_nonfinite=("raw_logl", "raw_logwt", "fisher_sigma"))
+             # -inf: outside the template's domain; NaN: a parameter not in the Fisher matrix,
+             # a face not tested
+             allow_nonfinite=("raw_logl", "raw_logwt", "fisher_sigma", "round_face_lower",
+                              "round_face_upper"))
 for r in rounds:
     os.remove(r["checkpoint"])
