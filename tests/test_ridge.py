@@ -5,7 +5,7 @@ import numpy as np
 import pytest
 
 from emrigas.constants import MTSUN_SI
-from emrigas.ridge import RidgeCoordinates, profile_n
+from emrigas.ridge import RidgeCoordinates, curvature_scale, profile_n
 from emrigas.torques import TorqueModel
 from emrigas.trajectory import drdt, integrate_inspiral
 
@@ -80,6 +80,22 @@ def _gaussian(rng):
     full[:11, 11] = full[11, :11] = link
     full[11, 11] = 1.0
     return full
+
+
+def test_curvature_scale_rounds_the_ridge_and_keeps_its_units_at_an_edge():
+    """For ln L = -sum (phi_i / s_i)^2 / 2 the Hessian in unit scale is diag(1 / s^2), so the
+    round units are diag(s) (a scale not multiplied through, or the Hessian's square root
+    instead of its inverse one, fails). With ln L = -inf just beyond phi_0 = 0.01 (a domain
+    edge within the difference step) the given scale comes back unchanged instead of
+    numpy's LinAlgError on a Hessian of NaN (a smoke-run n profile failed so)."""
+    s = np.geomspace(0.1, 10.0, 11)
+    lnl = lambda t: -0.5 * np.sum((t[:11] / s) ** 2)  # noqa: E731
+    phi = np.zeros(12)
+    out = curvature_scale(lnl, Identity(), phi, np.eye(11))
+    np.testing.assert_allclose(np.abs(out) @ np.ones(11), s, rtol=1e-6)
+    edge = lambda t: lnl(t) if t[0] < 0.01 else -np.inf  # noqa: E731
+    scale = np.diag(np.full(11, 2.0))
+    assert curvature_scale(edge, Identity(), phi, scale) is scale
 
 
 def test_profile_of_a_correlated_gaussian_is_its_n_marginal_exponent():

@@ -276,10 +276,11 @@ def _banana_box():
 
 
 def test_face_maxima_of_a_curved_ridge():
-    """The highest ln L on each face, from starts drawn near it, against the analytic values
-    (class Banana): a search that only reports its start (a sample in the band, not on the
-    ridge's exit), starts off the face, or mixes up a coordinate or a side fails; with a floor
-    the search stops once above it, and ln L above the floor is returned."""
+    """The highest ln L on each face, searched from the fit and from the best of uniform
+    draws near the face, against the analytic values (class Banana): a search that only
+    reports its starts (neither is on the ridge's exit), starts off the face, or mixes up a
+    coordinate or a side fails; with a floor the search stops once above it, and ln L above
+    the floor is returned."""
     box = _banana_box()
     post = Posterior(Banana(), box)
     rng = np.random.default_rng(3)

@@ -64,8 +64,10 @@ def test_slices_recover_the_analytic_ridge(tmp_path):
     from the ridge: it fails if the box is tested against the node's fit instead."""
     nodes = np.linspace(0.0, 4.0, 6)
     start = exact_fit(1.5, []).theta
+    # 300 live points: at 100 each node's ln I came out 0.7-1.2 high (2-3 of its errors), the
+    # low-nlive bias of the coverage notes, and the total 0.94 high (4.5 errors)
     slices = sample_slices(lnl, exact_fit, nodes, start, {"default_width_sigma": 8.0}, LIMITS,
-                           SETTINGS, EDGE, tmp_path, {"test": "ridge"}, seed=2)
+                           dict(SETTINGS, nlive=300), EDGE, tmp_path, {"test": "ridge"}, seed=2)
     assert [s.status for s in slices] == ["sampled"] * nodes.size
     holds = [int(np.all(np.abs(start[OTHERS] - centre(n)) <= 8.0 * widths(n))) for n in nodes]
     assert 0 in holds and 1 in holds and [s.holds_start for s in slices] == holds

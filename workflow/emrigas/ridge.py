@@ -125,8 +125,12 @@ def powell_fit(lnl, coords, phi0, scale, reference, max_evals=20000):
 def curvature_scale(lnl, coords, phi, scale, h=0.05):
     """``scale`` times the inverse square root of the Hessian of -ln L at phi in its units
     (|eigenvalues|, floored at 1e-6 of the largest): units in which the ridge's cross-section
-    is round there."""
-    eig, vec = np.linalg.eigh(_hessian(lnl, coords, phi, scale, h))
+    is round there. Where ln L is -inf within the difference steps (phi within h of the
+    template's domain or the prior's edge), no Hessian: ``scale`` itself."""
+    hess = _hessian(lnl, coords, phi, scale, h)
+    if not np.all(np.isfinite(hess)):
+        return scale
+    eig, vec = np.linalg.eigh(hess)
     eig = np.maximum(np.abs(eig), 1e-6 * np.abs(eig).max())
     return scale @ vec / np.sqrt(eig)
 
