@@ -3,11 +3,12 @@ with several (slices, seed) settings in the same box, side by side (calls, wall 
 medians, widths).
 
 Run: `python benchmarks/sampler.py [--case case2_analytic] [--model torque]
-[--runs 8:1 15:1 ...] [--nlive N] [--final-box | --edge-test] [--core 0]`. The case's
+[--runs 8:1 15:1 unif:1:1 ...] [--nlive N] [--final-box | --edge-test] [--core 0]`. The case's
 injection, fit and first prior box are computed in memory as the workflow's rules compute them
 (no results/ needed); every run samples that box, one round, no edge test, with the config's
-other sampler settings. `--runs` lists slices:seed pairs (default: the config's slices and
-dynesty's default 3 + ndim = 15, both with the config's seed; with --edge-test only the
+other sampler settings. `--runs` lists [method:]slices:seed entries, method a dynesty
+sampling method (the config's if left out; e.g. unif:1:1); by default the config's slices
+and dynesty's default 3 + ndim = 15, both with the config's seed (with --edge-test only the
 config's); `--nlive` replaces the config's live points;
 `--final-box` samples instead the last box of the workflow's own run
 (`results/<case>/posterior_<model>.nc`); `--edge-test` runs instead the workflow's whole
