@@ -205,8 +205,10 @@ sampler:
   # sigma (4.77 for 1e-3: the mass tests' own level for a Gaussian, as 2% of the peak density
   # lies 3.9 below it). Both mass tests passed the slice box of coverage injection 1 at its
   # true n, whose truth, 5.4 below the fit, lay on a ridge that left the box through its
-  # faces (2026-12-20); the face test's two local searches per face miss that crossing too
-  # (README), but in the default run of 2026-12-21 it widened three posteriors' boxes.
+  # faces (2026-12-20). The face search starts from the fit and from the samples nearest
+  # each face, put on it: from the best sample within the band it missed that crossing, from
+  # those it flags the slice (README). In the default run of 2026-12-21 it widened five
+  # posteriors' boxes.
   edge: {share: 0.01, peak_share: 0.02, band: 0.02, widen: 3.0, max_rounds: 4, pilot_nlive: 60,
          pilot_widen: 3.0, pilot_rescale: true, face_tail: 1.0e-3}
   # The uniform A, n prior that ln B(torque : vacuum) is quoted for (the boxes sampled are

@@ -276,8 +276,8 @@ def _banana_box():
 
 
 def test_face_maxima_of_a_curved_ridge():
-    """The highest ln L on each face, searched from the fit and from the best of uniform
-    draws near the face, against the analytic values (class Banana): a search that only
+    """The highest ln L on each face, searched from the fit and from the best of the uniform
+    draws nearest the face, put on it, against the analytic values (class Banana): a search that only
     reports its starts (neither is on the ridge's exit), starts off the face, or mixes up a
     coordinate or a side fails; with a floor the search stops once above it, and ln L above
     the floor is returned."""
@@ -286,7 +286,7 @@ def test_face_maxima_of_a_curved_ridge():
     rng = np.random.default_rng(3)
     x = rng.uniform(box.lower, box.upper, (5000, 12))
     logl = np.array([post.loglike(v) for v in x])
-    faces = {(n, s): v for n, s, v in face_maxima(post, x, logl, 0.02, np.inf, maxiter=200)}
+    faces = {(n, s): v for n, s, v in face_maxima(post, x, logl, np.inf, maxiter=200)}
     assert set(faces) == {(f"z{k}", s) for k in range(12) for s in ("lower", "upper")}
     assert faces[("z1", "upper")] == pytest.approx(-0.5 * (4 / 1.8) ** 2, abs=1e-3)
     assert faces[("z1", "lower")] == pytest.approx(-0.5 * 80**2, rel=1e-3)
@@ -294,11 +294,50 @@ def test_face_maxima_of_a_curved_ridge():
     assert faces[("z5", "lower")] == pytest.approx(-32.0, abs=1e-3)
     near = np.abs(x[:, 1] - 8.0) < 0.32
     assert logl[near].max() < faces[("z1", "upper")] - 50  # the search climbed
-    stopped = dict(((n, s), v) for n, s, v in face_maxima(post, x, logl, 0.02, -30.0))
+    stopped = dict(((n, s), v) for n, s, v in face_maxima(post, x, logl, -30.0))
     assert -30.0 < stopped[("z1", "upper")] and stopped[("z5", "lower")] < -30.0
     # a Gaussian holds 1e-3 beyond 3.0902 sigma, 1e-2 beyond 2.3263 (normal tables)
     assert face_lnl_drop(1e-3) == pytest.approx(3.0902**2 / 2, abs=1e-3)
     assert face_lnl_drop(1e-2) == pytest.approx(2.3263**2 / 2, abs=1e-3)
+
+
+class Slab:
+    """In z = (theta - 1) / 0.1: a unit Gaussian, plus a thin slab e^-3 lower at z1 = 5
+    (width 0.3 across it, sd 6 along z0) that reaches the faces z0 = +-8 at ln L = -3 -
+    (8 / 6)^2 / 2 = -3.89, while the Gaussian is 32 below its maximum there."""
+
+    def __call__(self, theta):
+        z = (theta - 1.0) / 0.1
+        rest = z[2:] @ z[2:]
+        return np.logaddexp(-0.5 * (z[0] ** 2 + z[1] ** 2 + rest),
+                            -3.0 - 0.5 * ((z[1] - 5.0) / 0.3) ** 2 - 0.5 * (z[0] / 6.0) ** 2
+                            - 0.5 * rest)
+
+
+def test_face_maxima_start_where_the_nearest_samples_meet_the_face():
+    """A slab that leaves the box through the faces z0 = +-8 (class Slab), sampled only up
+    to |z0| = 7.5, as a nested sampler's few points on a thin ridge stop short of the face:
+    no sample lies within the band of those faces, and the search from the fit, put on the
+    face, ends at the Gaussian's -32. The slab's points are among the samples nearest the
+    faces, and put on them they lie on the slab: from there the search reaches -3.89 (a
+    search from the fit and the best sample within the band alone, the test before
+    2026-12-21, ends 28 lower). The face z1 = 8, which the slab does not reach, stays at the
+    Gaussian's -32."""
+    box = _banana_box()
+    post = Posterior(Slab(), box)
+    rng = np.random.default_rng(5)
+    z = rng.standard_normal((3000, 12))
+    slab = rng.standard_normal((60, 12))
+    slab[:, 0] = rng.choice([-1.0, 1.0], 60) * rng.uniform(5.0, 7.5, 60)
+    slab[:, 1] = 5.0 + 0.3 * slab[:, 1]
+    x = np.clip(np.vstack([z, slab]), -7.9, 7.9)
+    logl = np.array([post.loglike(v) for v in x])
+    assert not np.any(np.abs(np.abs(x[:, 0]) - 8.0) < 0.32)
+    faces = {(n, s): v for n, s, v in face_maxima(post, x, logl, np.inf, maxiter=200)}
+    expected = -3.0 - 0.5 * (8.0 / 6.0) ** 2
+    assert faces[("z0", "upper")] == pytest.approx(expected, abs=1e-3)
+    assert faces[("z0", "lower")] == pytest.approx(expected, abs=1e-3)
+    assert faces[("z1", "upper")] == pytest.approx(-32.0, abs=1e-3)
 
 
 @pytest.mark.slow

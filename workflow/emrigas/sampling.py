@@ -278,39 +278,55 @@ def face_lnl_drop(tail):
     return 0.5 * float(norm.isf(tail)) ** 2
 
 
-def face_maxima(post, samples, logl, band, floor, maxiter=40):
+# Face-search starts: the samples nearest each face, put on it, and the best of them by ln L.
+# On coverage injection 1's slice (100 live points, 1886 samples) the searches from the
+# fit and from the best sample within the band ended 17 below the samples' maximum on the
+# face z10 lower, where the posterior's ridge leaves the box; two of the three best of the
+# 100 nearest samples, put on the face (distance ranks 22 and 36, ln L ranks 1228 and 1245:
+# samples far out in the other coordinates), climbed to 0.8 above it (2026-12-21).
+FACE_NEAREST, FACE_STARTS = 100, 3
+
+
+def face_maxima(post, samples, logl, floor, maxiter=40, nearest=FACE_NEAREST,
+                starts=FACE_STARTS):
     """[(coordinate, side, ln L)] per soft bound of ``post.box``: the highest ln L found on
     that face of the box (the coordinate at its bound, the others inside the box) by L-BFGS-B
-    from two starts put on the face: the best fit (z = 0, direct coordinates at the middle of
-    their range) and the sample of highest ln L within band x (box width) of the bound; a
-    search stops once ln L exceeds ``floor`` (inf: full searches). The mass tests
-    (``touching``) miss a thin ridge that curves out of the box through its faces: along it
-    ln L stays near its maximum while little mass lies in any one coordinate's band. The
-    searches are local: a face's highest point can lie elsewhere (a coverage injection's
-    truth, 4.4 below the best sample, lay outside its box on a ridge whose crossing of the
-    faces neither start found)."""
+    from 1 + ``starts`` points on the face: the best fit (z = 0, direct coordinates at the
+    middle of their range), and the ``starts`` best by ln L of the ``nearest`` samples to the
+    face in that coordinate, each put on the face. A search stops once ln L exceeds ``floor``
+    (inf: full searches). The mass tests (``touching``) miss a thin ridge that curves out of
+    the box through its faces: along it ln L stays near its maximum while little mass lies
+    in any one coordinate's band. The searches are local, so a face's highest point can
+    still lie elsewhere; the nearest samples, put on the face, are where the ridges that
+    reach it show (FACE_NEAREST)."""
     from scipy.optimize import minimize
 
     box = post.box
     width = box.upper - box.lower
+    finite = np.isfinite(logl)
+    samples = samples[finite]
     # ln L relative to the samples' best: L-BFGS-B's stopping test is relative to |ln L|,
     # which is ~6e5 for noisy data
-    ref = float(np.max(logl[np.isfinite(logl)]))
+    ref = float(np.max(logl[finite]))
     center = np.clip(np.zeros(box.lower.size), box.lower, box.upper)
     nw = len(box.white)
     center[nw:] = 0.5 * (box.lower[nw:] + box.upper[nw:])
     out = []
     for k, name in enumerate(box.coordinates):
+        rest = [j for j in range(box.lower.size) if j != k]
         for side, bound, hard in (("lower", box.lower[k], box.hard_lower[k]),
                                   ("upper", box.upper[k], box.hard_upper[k])):
             if hard:
                 continue
-            near = np.flatnonzero((np.abs(samples[:, k] - bound) < band * width[k])
-                                  & np.isfinite(logl))
-            starts = [center] + ([samples[near[np.argmax(logl[near])]]] if near.size else [])
-            rest = [j for j in range(box.lower.size) if j != k]
-            best = -np.inf
-            for start in starts:
+            on_face = np.clip(samples[np.argsort(np.abs(samples[:, k] - bound))[:nearest]],
+                              box.lower, box.upper)
+            on_face[:, k] = bound
+            values = np.array([post.loglike(x) for x in on_face]) - ref
+            best = float(np.max(values, initial=-np.inf))
+            ranked = [on_face[j] for j in np.argsort(-values)[:starts] if np.isfinite(values[j])]
+            for start in [center] + ranked:
+                if best > floor - ref:
+                    break
                 start = start.copy()
                 start[k] = bound
 
@@ -320,18 +336,15 @@ def face_maxima(post, samples, logl, band, floor, maxiter=40):
                     v = post.loglike(x) - ref
                     return -v if np.isfinite(v) else 1e30
 
-                best = max(best, -neg(start[rest]))
-
                 def stop(intermediate_result):
                     if -intermediate_result.fun > floor - ref:
                         raise StopIteration
 
-                if best <= floor - ref:
-                    r = minimize(neg, start[rest], method="L-BFGS-B", callback=stop,
-                                 bounds=list(zip(box.lower[rest], box.upper[rest])),
-                                 options={"eps": 1e-4 * np.min(width), "maxiter": maxiter})
-                    best = max(best, -r.fun)
-            out.append((name, side, ref + float(best)))
+                r = minimize(neg, start[rest], method="L-BFGS-B", callback=stop,
+                             bounds=list(zip(box.lower[rest], box.upper[rest])),
+                             options={"eps": 1e-4 * np.min(width), "maxiter": maxiter})
+                best = max(best, -float(r.fun))
+            out.append((name, side, ref + best))
     return out
 
 
@@ -614,7 +627,7 @@ def _face_test(post, res, box, frac, edge, log, k):
     counted = _Counted(post)
     t0 = time.perf_counter()
     faces = [(n, s, lmax - v) for n, s, v in face_maxima(counted, res["samples"], res["logl"],
-                                                          edge["band"], lmax - drop)]
+                                                          lmax - drop)]
     coords = box.coordinates
     touched = [(n, s, float(frac[0 if s == "lower" else 1][coords.index(n)]))
                for n, s, d in faces if d < drop]
