@@ -9,7 +9,7 @@ at the true n is then the fit with n held there and the workflow's procedure (pi
 test: ``slices.sample_slices`` on that one node, with the box as support), once per setting.
 
 Run: `python benchmarks/coverage_slice.py --index 2 --runs 8:100:8 16:100:8 8:600:8
-[--seed 0] [--cpu 1] [--line 21]`. With `--line K` it first prints the fit at the true n
+[--seed 0] [--cpu 1] [--line 21] [--face-starts 100:10 1000:20]`. With `--line K` it first prints the fit at the true n
 (as the slice makes it, from the truth), the optimiser's ln L at each accepted step from the
 truth, ln L minus the fit's at K points on the straight line from the fit to the truth, and
 the exact FFT ln L minus the fast one at both ends. A chord that dips far below both ends
@@ -17,7 +17,12 @@ while the optimiser climbs from the truth in small steps shows a curved ridge jo
 (a second maximum would stop the climb). Each run is half-width (sigma):nlive:slices per
 move. Prints one JSON line per run: calls, rounds, whether the slice's last box holds the
 truth, ln I and its error, the best ln L, the truth's ln L below it, and the truth's
-quantile in each parameter's marginal of the slice.
+quantile in each parameter's marginal of the slice. With `--face-starts NEAREST:STARTS ...`
+each face test of the runs also prints, per face, the highest ln L (minus the samples' best)
+found by full searches from the fit and the STARTS best of the NEAREST samples put on the
+face, with each setting's calls, and where the workflow's own starts came from: the ranks,
+by distance to the face and by ln L, of the samples whose projections start its searches.
+The runs themselves go on with the workflow's face test.
 """
 
 import argparse
@@ -43,6 +48,8 @@ def main():
     parser.add_argument("--cpu", type=int, default=None, help="pin to this CPU")
     parser.add_argument("--line", type=int, default=0,
                         help="points of ln L on the line from the true-n fit to the truth")
+    parser.add_argument("--face-starts", nargs="*", default=[],
+                        help="face-search settings to compare, each nearest:starts")
     args = parser.parse_args()
     runs = []
     for spec in args.runs:
@@ -51,6 +58,12 @@ def main():
             runs.append((float(width), int(nlive), int(walks)))
         except ValueError:
             parser.error(f"--runs {spec!r}: expected half-width:nlive:walks, e.g. 8:100:8")
+    try:
+        face_settings = [tuple(int(v) for v in spec.split(":")) for spec in args.face_starts]
+    except ValueError:
+        parser.error(f"--face-starts {args.face_starts}: expected nearest:starts, e.g. 100:10")
+    if face_settings:
+        _compare_face_starts(face_settings)
     path = ROOT / f"results/coverage/injections/{args.index}.nc"
     if not path.exists():
         parser.error(f"{path} is missing: run `snakemake {path.relative_to(ROOT)}` first")
@@ -129,6 +142,40 @@ def main():
                        truth_quantile={p: round(float(q), 4) for p, q in
                                        zip(PARAMETERS, u) if p != "n"})
         print(json.dumps(out), flush=True)
+
+
+def _compare_face_starts(settings):
+    """Make each face test of this process also print the face maxima under ``settings``
+    (full searches) and the ranks of the workflow's own projected starts (module docstring)."""
+    import emrigas.sampling as sampling
+
+    workflow_face_maxima = sampling.face_maxima
+
+    def face_maxima(post, samples, logl, floor, *args, **kwargs):
+        ref = float(np.max(logl[np.isfinite(logl)]))
+        box, ok = post.box, np.isfinite(logl)
+        by_lnl = np.empty(ok.sum(), int)
+        by_lnl[np.argsort(-logl[ok])] = np.arange(ok.sum())
+        starts = {}
+        for k, name in enumerate(box.coordinates):
+            for side, bound in (("lower", box.lower[k]), ("upper", box.upper[k])):
+                near = np.argsort(np.abs(samples[ok][:, k] - bound))[:sampling.FACE_NEAREST]
+                on_face = np.clip(samples[ok][near], box.lower, box.upper)
+                on_face[:, k] = bound
+                values = np.array([post.loglike(x) for x in on_face])
+                best = np.argsort(-values)[:sampling.FACE_STARTS]
+                starts[f"{name} {side}"] = [[int(j), int(by_lnl[near[j]])] for j in best]
+        out = {"workflow_start_ranks_distance_lnl": starts}
+        for nearest, n_starts in settings:
+            counted = sampling._Counted(post)
+            found = workflow_face_maxima(counted, samples, logl, np.inf, nearest=nearest,
+                                         starts=n_starts)
+            out[f"{nearest}:{n_starts}"] = {"calls": counted.calls, "below_best": {
+                f"{n} {s}": round(ref - v, 2) for n, s, v in found}}
+        print(json.dumps({"face_test": out}), flush=True)
+        return workflow_face_maxima(post, samples, logl, floor, *args, **kwargs)
+
+    sampling.face_maxima = face_maxima
 
 
 if __name__ == "__main__":

@@ -277,10 +277,10 @@ def _banana_box():
 
 def test_face_maxima_of_a_curved_ridge():
     """The highest ln L on each face, searched from the fit and from the best of the uniform
-    draws nearest the face, put on it, against the analytic values (class Banana): a search that only
-    reports its starts (neither is on the ridge's exit), starts off the face, or mixes up a
-    coordinate or a side fails; with a floor the search stops once above it, and ln L above
-    the floor is returned."""
+    draws nearest the face, put on it, against the analytic values (class Banana): a search
+    that only reports its starts (none is on the ridge's exit), starts off the face, or mixes
+    up a coordinate or a side fails; with a floor the search stops once above it, and ln L
+    above the floor is returned."""
     box = _banana_box()
     post = Posterior(Banana(), box)
     rng = np.random.default_rng(3)
