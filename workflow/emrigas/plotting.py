@@ -4,6 +4,7 @@ Figure numbers follow the supplied tex: 1 torques, 2 residuals, 3 case-1 corner,
 against its analytic twin, 5 case-3 corner, 6 disk inversion, 7-9 the appendix's full corners.
 """
 
+import json
 import math
 
 import matplotlib
@@ -28,6 +29,19 @@ def surrogate_caption(datasets):
     if any(ds.attrs["source"] == "surrogate" for ds in datasets):
         return SURROGATE_NOTE
     return "Torque series from hydrodynamic simulations"
+
+
+def uncontained_note(case, posterior):
+    """The warning a figure of ``posterior`` (a posterior file) carries when the sampler's
+    last round still touched its prior box (attribute ``contained`` = 0): its intervals are
+    then set by the box as much as by the likelihood. Empty for a contained posterior."""
+    if int(posterior.attrs["contained"]):
+        return ""
+    bounds = []
+    for entry in json.loads(posterior.attrs["touching"]):  # "z9 lower 0.002"
+        name, side, share = entry.rsplit(" ", 2)
+        bounds.append(f"{name} {side} ({100 * float(share):.1f}% of the mass in its band)")
+    return f"{case}: UNCONTAINED, its prior box still touched at " + ", ".join(bounds)
 
 
 def torque_figure(datasets, names):
@@ -139,7 +153,8 @@ def corner_figure(posteriors, names, parameters=INTRINSIC, title=""):
     fig.legend(handles=handles, loc="upper right", fontsize=9, title="90% intervals in titles",
                title_fontsize=8)
     if title:
-        fig.suptitle(title, fontsize=10, color="darkred" if "SURROGATE" in title else "k")
+        warn = "SURROGATE" in title or "UNCONTAINED" in title
+        fig.suptitle(title, fontsize=10, color="darkred" if warn else "k")
     fig.subplots_adjust(bottom=0.12, left=0.12, top=0.9)
     return fig
 

@@ -5,7 +5,7 @@ import xarray as xr
 
 from emrigas.io import rule_logging
 from emrigas.parameters import PARAMETERS
-from emrigas.plotting import INTRINSIC, corner_figure, save_figure
+from emrigas.plotting import INTRINSIC, corner_figure, save_figure, uncontained_note
 
 sm = snakemake  # noqa: F821
 log = rule_logging(sm)
@@ -14,6 +14,7 @@ out, surrogate = sm.params.outdir, sm.params.surrogate
 for case, path in zip(sm.params.cases, sm.input.posteriors):
     ds = xr.load_dataset(path)
     note = f"{case}: SURROGATE torque series" if case in surrogate else case
+    note = "\n".join(filter(None, [note, uncontained_note(case, ds)]))
     for kind, params in (("intrinsic", INTRINSIC), ("full", PARAMETERS)):
         stem = f"{out}/corner_{kind}_{case}"
         save_figure(corner_figure([ds], [case], params, title=note), f"{stem}.pdf", f"{stem}.png")
@@ -21,5 +22,6 @@ pair = sm.params.overlay
 if pair:
     ds = [xr.load_dataset(sm.input.posteriors[sm.params.cases.index(c)]) for c in pair]
     note = f"{pair[0]} injects a SURROGATE torque series" if pair[0] in surrogate else ""
+    note = "\n".join(filter(None, [note] + [uncontained_note(c, d) for c, d in zip(pair, ds)]))
     save_figure(corner_figure(ds, pair, INTRINSIC, title=note), f"{out}/corner_overlay.pdf",
                 f"{out}/corner_overlay.png")
