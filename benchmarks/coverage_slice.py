@@ -9,10 +9,10 @@ at the true n is then the fit with n held there and the workflow's procedure (pi
 test: ``slices.sample_slices`` on that one node, with the box as support), once per setting.
 
 Run: `python benchmarks/coverage_slice.py --index 2 --runs 8:100:8 16:100:8 8:600:8
-[--seed 0] [--cpu 1] [--line 21] [--face-starts 100:10 1000:20]`. With `--line K` it first prints the fit at the true n
-(as the slice makes it, from the truth), the optimiser's ln L at each accepted step from the
-truth, ln L minus the fit's at K points on the straight line from the fit to the truth, and
-the exact FFT ln L minus the fast one at both ends. A chord that dips far below both ends
+[--seed 0] [--cpu 1] [--line 21] [--face-starts 100:10 1000:20]`. With `--line K` it first
+prints the fit at the true n (as the slice makes it, from the truth), the optimiser's ln L
+at each accepted step from the truth, ln L minus the fit's at K points on the straight line
+from the fit to the truth, and the exact FFT ln L minus the fast one at both ends. A chord that dips far below both ends
 while the optimiser climbs from the truth in small steps shows a curved ridge joining them
 (a second maximum would stop the climb). Each run is half-width (sigma):nlive:slices per
 move. Prints one JSON line per run: calls, rounds, whether the slice's last box holds the
@@ -159,10 +159,7 @@ def _compare_face_starts(settings):
         starts = {}
         for k, name in enumerate(box.coordinates):
             for side, bound in (("lower", box.lower[k]), ("upper", box.upper[k])):
-                near = np.argsort(np.abs(samples[ok][:, k] - bound))[:sampling.FACE_NEAREST]
-                on_face = np.clip(samples[ok][near], box.lower, box.upper)
-                on_face[:, k] = bound
-                values = np.array([post.loglike(x) for x in on_face])
+                near, _, values = sampling.nearest_on_face(post, samples[ok], k, bound)
                 best = np.argsort(-values)[:sampling.FACE_STARTS]
                 starts[f"{name} {side}"] = [[int(j), int(by_lnl[near[j]])] for j in best]
         out = {"workflow_start_ranks_distance_lnl": starts}

@@ -287,6 +287,15 @@ def face_lnl_drop(tail):
 FACE_NEAREST, FACE_STARTS = 100, 3
 
 
+def nearest_on_face(post, samples, k, bound, nearest=FACE_NEAREST):
+    """(indices of the ``nearest`` samples to the face where box coordinate k = ``bound``,
+    those samples put on the face (the others clipped into the box), ln L there)."""
+    near = np.argsort(np.abs(samples[:, k] - bound))[:nearest]
+    on_face = np.clip(samples[near], post.box.lower, post.box.upper)
+    on_face[:, k] = bound
+    return near, on_face, np.array([post.loglike(x) for x in on_face])
+
+
 def face_maxima(post, samples, logl, floor, maxiter=40, nearest=FACE_NEAREST,
                 starts=FACE_STARTS):
     """[(coordinate, side, ln L)] per soft bound of ``post.box``: the highest ln L found on
@@ -318,10 +327,8 @@ def face_maxima(post, samples, logl, floor, maxiter=40, nearest=FACE_NEAREST,
                                   ("upper", box.upper[k], box.hard_upper[k])):
             if hard:
                 continue
-            on_face = np.clip(samples[np.argsort(np.abs(samples[:, k] - bound))[:nearest]],
-                              box.lower, box.upper)
-            on_face[:, k] = bound
-            values = np.array([post.loglike(x) for x in on_face]) - ref
+            _, on_face, values = nearest_on_face(post, samples, k, bound, nearest)
+            values = values - ref
             best = float(np.max(values, initial=-np.inf))
             ranked = [on_face[j] for j in np.argsort(-values)[:starts] if np.isfinite(values[j])]
             for start in [center] + ranked:
