@@ -158,20 +158,18 @@ def main():
 
 
 def final_box(box, path):
-    """``box`` with the centre, basis and bounds of the last round of a workflow posterior."""
+    """The last round's box of a workflow posterior, with ``box``'s physical limits."""
     from dataclasses import replace
 
     import xarray as xr
 
+    from emrigas.sampling import final_box as stored_box
+
     with xr.open_dataset(path) as ds:
-        free = box.free
-        if len(free) != ds.sizes["parameter"]:
-            raise SystemExit(f"{path}: its free parameters differ from this config's box")
-        center, basis = box.center.copy(), box.basis.copy()
-        center[free] = ds["best_fit"].values
-        basis[free] = ds["box_basis"].values
-        return replace(box, center=center, basis=basis, lower=ds["round_lower"].values[-1],
-                       upper=ds["round_upper"].values[-1])
+        last = stored_box(ds)
+    if last.free != box.free:
+        raise SystemExit(f"{path}: its free parameters differ from this config's box")
+    return replace(last, limits=box.limits)
 
 
 if __name__ == "__main__":

@@ -84,11 +84,13 @@ likelihood:
 # sample, walk n in steps of `step` along the ridge where ln Omega0, ln dOmega/dt and the
 # torque's share of dr/dt stay fixed, fitting the other 11 parameters (two Powell passes of
 # max_evals), until ln L falls by `drop`; the range where the profile is within `within` of
-# its maximum goes to results/checks/n_profile.csv. A posterior is flagged when that range
-# reaches a full 90% width beyond the sampler's 90% interval of n (a Gaussian posterior would
-# have a profile 12 below its maximum there); its A and n claims are then not judged.
-# exact_points of the walk are checked with the exact FFT ln L (verdict only within
-# exact_tolerance).
+# its maximum goes to results/checks/n_profile.csv. exact_points of the walk are checked
+# with the exact FFT ln L; its largest error e narrows `within` to within - 2e for the verdict
+# (no verdict if that is <= 0). A posterior is flagged when that range reaches a full 90%
+# width beyond the sampler's 90% interval of n (a Gaussian posterior would have a profile 12
+# below its maximum there), or when a point of it lies outside the posterior's last box (the
+# box cuts a ridge the likelihood allows); its A and n claims are then not judged, nor, for a
+# cut box, its vacuum parameters.
 profile:
   step: 1.0
   drop: 8.0
@@ -97,7 +99,6 @@ profile:
   seed: 1
   within: 2.0
   exact_points: 3
-  exact_tolerance: 0.1
 
 # Noisy data (docs/physics.md section 11; opt-in). The noise term <n|h> is heterodyned about
 # the model's noise-free best fit: the ratio of a template to the reference's carrier is

@@ -175,8 +175,8 @@ def test_a_flagged_n_profile_withholds_the_a_and_n_verdicts():
     n interval, with the profile's range in the reason; unflagged (or absent) it is judged as
     before. A judge that skipped the check would give 'agree' here."""
     post = _posterior(n=(4.1, 3.9, 4.3, 4.0))
-    flagged = {"flagged": True, "q05": 3.9, "q95": 4.3, "within": 2.0, "near_lo": 0.9,
-               "near_hi": 9.4}
+    flagged = {"flagged": True, "q05": 3.9, "q95": 4.3, "within": 2.0, "margin": 2.0,
+               "near_lo": 0.9, "near_hi": 9.4, "beyond_interval": True, "box_cut": None}
     claims = [{"kind": "torque_expected", "case": "c"}, {"kind": "n_within_2sigma", "case": "c"},
               {"kind": "torque_zero", "case": "c"},
               {"kind": "torque_overlay", "case": "c", "other": "d"},
@@ -195,3 +195,25 @@ def test_a_flagged_n_profile_withholds_the_a_and_n_verdicts():
     claim = {"kind": "disk_bias", "case": "c"}
     assert verdict(claim, Facts(disks=disks, n_profiles={"c": flagged})) == "not judged"
     assert verdict(claim, Facts(disks=disks)) == "agree"
+
+
+def test_a_box_cutting_the_ridge_withholds_every_verdict_of_that_posterior():
+    """An n-profile check that finds the profile's maximiser outside the posterior's box near
+    the maximum withholds the vacuum-parameter claim too (the whole posterior is the box's),
+    and says where the box cuts, with the narrowed threshold; the interval reason is left
+    out when the interval test passed. A judge that only read ``flagged`` for A and n would
+    give 'agree' for the vacuum claim."""
+    post = _posterior(n=(4.1, 3.9, 4.3, 4.0))
+    cut = {"flagged": True, "q05": 3.9, "q95": 4.3, "within": 2.0, "margin": 1.78,
+           "near_lo": 3.0, "near_hi": 5.0, "beyond_interval": False,
+           "box_cut": "n = 4.325 (0.016 below the profile's maximum): z11 = 34.65 (box [-24, 24])"}
+    facts = Facts(posteriors={("c", "torque"): post}, n_profiles={"c": cut})
+    for kind in ("vacuum_unbiased", "torque_expected", "n_within_2sigma"):
+        value, verdict_, reason = judge({"kind": kind, "case": "c"}, facts)
+        assert verdict_ == "not judged", kind
+        assert "box cuts the likelihood's ridge" in reason and "z11 = 34.65" in reason
+        assert "is not the likelihood's" not in reason
+    both = dict(cut, beyond_interval=True)
+    reason = judge({"kind": "torque_expected", "case": "c"},
+                   Facts(posteriors={("c", "torque"): post}, n_profiles={"c": both}))[2]
+    assert "z11 = 34.65" in reason and "within 1.78 of its maximum (2 less twice" in reason

@@ -4,8 +4,8 @@ and the profile walk against likelihoods whose profile is known in closed form."
 import numpy as np
 import pytest
 
-from emrigas.constants import MTSUN_SI
-from emrigas.ridge import RidgeCoordinates, curvature_scale, profile_n
+from emrigas.ridge import (RidgeCoordinates, curvature_scale, describe_cut, profile_n,
+                          profile_verdict)
 from emrigas.torques import TorqueModel
 from emrigas.trajectory import drdt, integrate_inspiral
 
@@ -135,3 +135,39 @@ def test_profile_follows_a_curved_stiff_ridge():
     np.testing.assert_allclose(ridge["profile"], -(ridge["n"] - 4.0) ** 2 / 4.5, atol=1e-3)
     assert ridge["stops"] == {"upper": "range", "lower": "range"}
     assert ridge["n"].min() == pytest.approx(0.0) and ridge["n"].max() == pytest.approx(10.0)
+
+
+N_WALK = [1.0, 2.0, 3.0, 4.0, 5.0]
+
+
+def test_verdict_narrows_its_threshold_by_the_fast_error():
+    """A profile 1.95 below its maximum at n = 1, two 90% widths below the sampler's interval
+    [2.9, 3.1]: flagged when the fast ln L is exact, not when its error is 0.05 (threshold 1.9:
+    the exact drop may be 2.05), and no verdict at an error of 1 (threshold 0). A verdict that
+    ignored the error, or added it, would flag the second; one that ignored it, the third."""
+    prof, none = [-1.95, -5.0, 0.0, -5.0, -5.0], [{}] * 5
+    exact = profile_verdict(N_WALK, prof, none, 2.9, 3.1, 2.0, 0.0)
+    assert exact["flagged"] and exact["beyond_interval"] and exact["near_lo"] == 1.0
+    off = profile_verdict(N_WALK, prof, none, 2.9, 3.1, 2.0, 0.05)
+    assert off["checked"] and not off["flagged"] and off["near_lo"] == 3.0
+    assert off["margin"] == pytest.approx(1.9)
+    lost = profile_verdict(N_WALK, prof, none, 2.9, 3.1, 2.0, 1.0)
+    assert not lost["checked"] and not lost["flagged"]
+
+
+def test_verdict_flags_a_box_that_cuts_the_ridge_near_its_maximum():
+    """Within a wide sampler interval (n in [1.5, 3.5]) the profile is 0.5 below its maximum at
+    n = 2, where its maximiser lies beyond z8's bound: flagged as a box cut naming that point,
+    though the interval test passes. A maximiser outside the box only where the profile is 5
+    below (n = 5) is no cut. A verdict that ignored the box, or looked at every point, fails."""
+    prof = [-5.0, -0.5, 0.0, -5.0, -5.0]
+    z8 = {"z8": (-9.28, -8.0, 8.0)}
+    cut = profile_verdict(N_WALK, prof, [{}, z8, {}, {}, {"z1": (9.0, -8.0, 8.0)}], 1.5, 3.5,
+                          2.0, 0.01)
+    assert cut["flagged"] and not cut["beyond_interval"]
+    assert cut["box_cut"] == {"n": 2.0, "drop": 0.5, "outside": z8}
+    assert describe_cut(cut["box_cut"]) == ("n = 2.000 (0.5 below the profile's maximum): "
+                                            "z8 = -9.28 (box [-8, 8])")
+    far = profile_verdict(N_WALK, prof, [{}, {}, {}, {}, {"z1": (9.0, -8.0, 8.0)}], 1.5, 3.5,
+                          2.0, 0.01)
+    assert not far["flagged"] and far["box_cut"] is None and describe_cut(None) == "none"

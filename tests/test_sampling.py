@@ -4,15 +4,17 @@ parameter whose peak sits on the wrap, and the equal-weight resampling."""
 
 import numpy as np
 import pytest
+import xarray as xr
 from scipy.special import i0e
 
 from emrigas.parameters import INDEX, PARAMETERS, TWO_PI
 from dataclasses import replace
 
+from emrigas.io import write_netcdf
 from emrigas.sampling import (Posterior, edge_fractions, equal_weight, face_lnl_drop,
-                              face_maxima, initial_box, marginal_on_grid, outside_limits,
-                              pilot_scales, run, sample_with_edge_test, touching, weights_of,
-                              weighted_summary)
+                              face_maxima, final_box, initial_box, marginal_on_grid,
+                              outside_limits, pilot_scales, posterior_dataset, run,
+                              sample_with_edge_test, touching, weights_of, weighted_summary)
 
 SETTINGS = {"nlive": 200, "bound": "multi", "sample": "rslice", "dlogz": 0.1}
 EDGE = {"share": 0.01, "band": 0.02, "widen": 2.0, "max_rounds": 4}
@@ -465,6 +467,50 @@ def test_missed_names_the_bounds_a_point_lies_beyond():
     theta = box.theta(np.r_[x, 2.5])[0]
     assert box.missed(theta) == {"z3": (pytest.approx(5.0), -4.0, 4.0),
                                  "phi_K": (2.5, 1.0, 2.0)}
+
+
+def test_final_box_of_a_stored_posterior_is_its_last_round(tmp_path):
+    """``final_box`` rebuilds the last round's box from a written posterior file (the n-profile
+    check tests the ridge against it): a box with A and n fixed (as at a slice of fixed n),
+    phi_K direct over its full circle, widened in z3 for round 2. A point 6 sigma out in z3 is inside it but
+    outside round 1's box; one 5 sigma out in z1 as well is missed in z1 alone; phi_K is
+    taken modulo 2 pi. Basis rows and columns swapped, free and fixed parameters mixed up,
+    or round 1 read instead of the last would each fail here."""
+    n = len(PARAMETERS)
+    rng = np.random.default_rng(2)
+    center = np.full(n, 0.5)
+    center[[INDEX["A"], INDEX["n"]]] = 1e-5, 4.0
+    white = [i for i in range(n) if PARAMETERS[i] not in ("phi_K", "A", "n")]
+    basis = np.zeros((n, len(white)))
+    basis[white] = np.linalg.qr(rng.standard_normal((len(white), len(white))))[0] * 1e-3
+    first = initial_box(center, basis, white, {"default_width_sigma": 4.0, "phi_K": [0.0, TWO_PI]},
+                        {}, {INDEX["A"]: 1e-5, INDEX["n"]: 4.0})
+    upper = first.upper.copy()
+    upper[3] = 12.0
+    last = replace(first, upper=upper)
+    x = rng.uniform(-1, 1, (50, len(last.coordinates)))
+    x[:, -1] = rng.uniform(0, TWO_PI, 50)
+    res = {"samples": x, "logwt": np.zeros(50), "logl": np.zeros(50),
+           "logz": np.array([np.log(50.0)]), "logzerr": np.array([0.1])}
+    zeros = np.zeros(len(last.coordinates))
+    rounds = [{"box": b, "fractions": (zeros, zeros), "touched": [], "faces": [], "logz": 0.0,
+               "logzerr": 0.1, "n_likelihood_calls": 1, "wall_time_s": 1.0, "resumed": False,
+               "stopped_by_maxcall": False} for b in (first, last)]
+    ds = posterior_dataset(res, last, rounds, center, center, np.ones(n), SETTINGS, EDGE, {})
+    write_netcdf(ds, tmp_path / "p.nc", allow_nonfinite=("round_face_lower", "round_face_upper"))
+    with xr.open_dataset(tmp_path / "p.nc") as stored:
+        box = final_box(stored)
+    z = np.zeros(len(white))
+    z[3] = 6.0
+    out = last.theta(np.r_[z, 1.0])[0]
+    assert box.contains(out) and not first.contains(out)
+    z[1] = 5.0
+    missed = box.missed(last.theta(np.r_[z, 1.0 + TWO_PI])[0])
+    assert missed == {"z1": (pytest.approx(5.0), -4.0, 4.0)}
+    assert box.contains(last.theta(np.r_[np.zeros(len(white)), 1.0])[0])
+    np.testing.assert_array_equal(box.upper, last.upper)
+    np.testing.assert_allclose(box.theta(x), last.theta(x), rtol=1e-15, atol=0)
+    assert box.fixed == last.fixed and box.direct == last.direct
 
 
 def test_limit_check_rejects_either_side_and_keeps_the_bounds():

@@ -92,11 +92,10 @@ properties:
                     description: "posterior draws that set the optimiser's first units"}
       seed: {type: integer, minimum: 0, default: 1, description: "seed of those draws"}
       within: {type: number, exclusiveMinimum: 0, maximum: 100, default: 2.0,
-               description: "the range reported: profile ln L within this of its maximum"}
+               description: "the range reported: profile ln L within this of its maximum
+                 (less twice the fast ln L's error for the verdict)"}
       exact_points: {type: integer, minimum: 1, maximum: 50, default: 3,
                      description: "profile points checked with the exact FFT ln L"}
-      exact_tolerance: {type: number, exclusiveMinimum: 0, maximum: 10, default: 0.1,
-                        description: "largest |exact - fast ln L| there for a verdict"}
   disk:
     type: object
     additionalProperties: false

@@ -3,7 +3,8 @@
 Each claim of ``resources/paper/claims.yaml`` has a ``kind``; ``judge`` returns the
 regenerated value, the verdict (``agree``, ``disagree``, ``not judged``: a posterior that
 still touches its box is never used for a verdict, nor are the A and n of one whose n interval
-the n-profile check flags, nor its disk inversion) and the reason, computed from the facts
+the n-profile check flags, nor its disk inversion, nor any of its parameters where that check
+finds the box cutting the ridge) and the reason, computed from the facts
 (``Facts``: plain dictionaries read from ``results/`` by ``workflow/scripts/write_claims.py``).
 The criterion of each kind is stated once, in ``CRITERIA``.
 """
@@ -71,15 +72,32 @@ def _posterior(facts, case, model="torque"):
 
 def _n_profile_flag(facts, case):
     """The reason the n-profile check gives against the case's A and n intervals, or None:
-    the likelihood stays near its maximum far outside the sampler's n interval, so neither
-    the A nor the n interval is the likelihood's (A moves with n along the ridge)."""
+    the profile's maximiser lies outside the posterior's box where ln L is near its maximum
+    (the box cuts the ridge), or the likelihood stays near its maximum far outside the
+    sampler's n interval; either way neither the A nor the n interval is the likelihood's (A
+    moves with n along the ridge)."""
     check = facts.n_profiles.get(case)
     if not (check and check["flagged"]):
         return None
-    return (f"the sampler's n interval [{check['q05']:.2f}, {check['q95']:.2f}] (90%) is not "
-            f"the likelihood's: fitting the other parameters at fixed n, ln L stays within "
-            f"{check['within']:g} of its maximum over n in [{check['near_lo']:.2f}, "
-            f"{check['near_hi']:.2f}] (results/checks/n_profile.csv)")
+    near = (f"within {check['margin']:.3g} of its maximum" if check["margin"] == check["within"]
+            else f"within {check['margin']:.3g} of its maximum ({check['within']:g} less twice "
+                 f"the fast ln L's error at the exact checks)")
+    reasons = []
+    if check["box_cut"]:
+        reasons.append(f"the sampler's box cuts the likelihood's ridge: at fixed n the best "
+                       f"fit of the other parameters lies outside the box at {check['box_cut']}")
+    if check["beyond_interval"]:
+        reasons.append(f"the sampler's n interval [{check['q05']:.2f}, {check['q95']:.2f}] "
+                       f"(90%) is not the likelihood's: fitting the other parameters at fixed "
+                       f"n, ln L stays {near} over n in [{check['near_lo']:.2f}, "
+                       f"{check['near_hi']:.2f}]")
+    return "; ".join(reasons) + " (results/checks/n_profile.csv)"
+
+
+def _box_cut(facts, case):
+    """The n-profile check's reason when the torque posterior's box cuts the ridge, or None."""
+    check = facts.n_profiles.get(case)
+    return _n_profile_flag(facts, case) if check and check["box_cut"] else None
 
 
 def _torque_posterior(facts, case):
@@ -139,6 +157,9 @@ def _vacuum_unbiased(c, facts, case):
     post, verdict, reason = _posterior(facts, case)
     if post is None:
         return "", verdict, reason
+    cut = _box_cut(facts, case)
+    if cut:  # the whole posterior is the box's, not only its A and n
+        return "", "not judged", cut
     s = post["summary"]
     outside = {p: (s[p]["median"] - s[p]["truth"]) / post["sd"][p] for p in s
                if p not in ("A", "n") and not s[p]["truth_in_90"]}

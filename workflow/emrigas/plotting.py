@@ -240,8 +240,9 @@ def pp_figure(quantiles, names, pvalues, combined, level=0.9, title=""):
 
 def n_profile_figure(profiles, names, surrogate=()):
     """The n-profile check (docs/physics.md section 13): per case the profile ln L of n (an
-    optimiser's lower bound) relative to the best posterior sample, the exact FFT ln L at the
-    checked points, and the sampler's 90% interval and median of n."""
+    optimiser's lower bound) relative to the best posterior sample, its points outside the
+    posterior's last box circled, the exact FFT ln L at the checked points, the verdict's
+    threshold (dashed), and the sampler's 90% interval and median of n."""
     fig, axes = plt.subplots(1, len(profiles), figsize=(3.2 * len(profiles), 3.0),
                              squeeze=False, sharey=True)
     for ax, ds, name in zip(axes[0], profiles, names):
@@ -251,8 +252,12 @@ def n_profile_figure(profiles, names, surrogate=()):
                    label="sampler 90%")
         ax.axvline(at["sampler_n_q50"], color="tab:blue", lw=1)
         ax.plot(ds["n"], ds["profile_lnl"] - ref, "k.-", lw=1, label="profile (fast ln L)")
+        out = ds["outside_box"].values > 0
+        ax.plot(ds["n"].values[out], ds["profile_lnl"].values[out] - ref, "o", mfc="none",
+                mec="tab:orange", label="outside the box")
         ax.plot(ds["exact_n"], ds["exact_lnl"] - ref, "rx", label="exact FFT ln L")
-        ax.axhline(ds["profile_lnl"].max() - ref - at["within"], color="0.5", ls="--", lw=0.8)
+        ax.axhline(ds["profile_lnl"].max() - ref - max(at["margin"], 0.0), color="0.5",
+                   ls="--", lw=0.8)
         ax.set_ylim(-10, 3)
         ax.set_xlabel("n")
         flag = "flagged" if at["flagged"] else ("consistent" if at["checked"] else "no verdict")

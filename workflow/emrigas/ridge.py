@@ -190,3 +190,45 @@ def profile_n(lnl, coords, start, scale, n_range, step=0.5, drop=8.0, jump=3.0,
     return {"n": np.array([p[N] for p, _ in points]),
             "profile": np.array([v for _, v in points]),
             "theta": np.array([coords.theta(p) for p, _ in points]), "stops": stops}
+
+
+def profile_verdict(n, profile, outside, q05, q95, within, fast_err):
+    """The n-profile check's verdict on a posterior (docs/physics.md section 13).
+
+    ``n``, ``profile``: the walk's points (``profile_n``); ``outside``: per point the sampling
+    coordinates of the posterior's last box it lies beyond (``Box.missed``: {name: (value,
+    lower, upper)}); ``q05``, ``q95``: the sampler's 90% interval of n; ``fast_err``: the
+    largest |exact - fast| ln L at the walk's exact checks.
+
+    A point is near the maximum if the profile there is within ``margin = within - 2
+    fast_err`` of the profile's maximum: the fast ln L's error can move both ends of that
+    difference, so a near point's exact ln L is within ``within`` of the exact value at the
+    maximiser. No verdict (``checked`` False) if margin <= 0. Flagged if the near points
+    reach a full 90% width beyond the sampler's interval (``beyond_interval``: a Gaussian
+    posterior's profile is 12 below its maximum there), or if a near point lies outside the
+    box (``box_cut``: the highest such point's n, drop below the maximum and coordinates):
+    then the box cuts a ridge the likelihood allows, and the posterior is the box's."""
+    n, profile = np.asarray(n, float), np.asarray(profile, float)
+    margin = within - 2.0 * fast_err
+    checked = bool(margin > 0)
+    top = profile.max()
+    near = profile >= top - (margin if checked else within)
+    width = q95 - q05
+    beyond = checked and bool(n[near].min() < q05 - width or n[near].max() > q95 + width)
+    cut_points = [i for i in np.flatnonzero(near) if outside[i]]
+    cut = None
+    if checked and cut_points:
+        i = max(cut_points, key=lambda k: profile[k])
+        cut = {"n": float(n[i]), "drop": float(top - profile[i]), "outside": outside[i]}
+    return {"margin": float(margin), "checked": checked, "near_lo": float(n[near].min()),
+            "near_hi": float(n[near].max()), "beyond_interval": beyond, "box_cut": cut,
+            "flagged": beyond or cut is not None}
+
+
+def describe_cut(cut):
+    """One line for a ``profile_verdict`` box cut, or 'none'."""
+    if cut is None:
+        return "none"
+    where = ", ".join(f"{name} = {v:.4g} (box [{lo:.4g}, {hi:.4g}])"
+                      for name, (v, lo, hi) in cut["outside"].items())
+    return f"n = {cut['n']:.3f} ({cut['drop']:.3g} below the profile's maximum): {where}"

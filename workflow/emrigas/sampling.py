@@ -174,6 +174,26 @@ class Box:
         return lo, hi
 
 
+def final_box(ds):
+    """The last round's Box of a stored posterior (``posterior_dataset``): its centre (the
+    best fit, and the fixed parameters' values), basis, bounds and hard bounds; the physical
+    limits are not stored, so ``contains`` tests the box alone."""
+    white = [PARAMETERS.index(p) for p in json.loads(ds.attrs["whitened_parameters"])]
+    direct = [PARAMETERS.index(p) for p in json.loads(ds.attrs["direct_parameters"])]
+    fixed = tuple((PARAMETERS.index(p), float(v))
+                  for p, v in json.loads(ds.attrs["fixed_parameters"]).items())
+    free = [PARAMETERS.index(str(p)) for p in ds["parameter"].values]
+    center, basis = np.zeros(len(PARAMETERS)), np.zeros((len(PARAMETERS), len(white)))
+    center[free] = ds["best_fit"].values
+    basis[free] = ds["box_basis"].values
+    for i, v in fixed:
+        center[i] = v
+    last = {k: ds[f"round_{k}"].values[-1] for k in ("lower", "upper", "hard_lower",
+                                                     "hard_upper")}
+    return Box(center, basis, tuple(white), tuple(direct), last["lower"], last["upper"],
+               last["hard_lower"].astype(bool), last["hard_upper"].astype(bool), fixed)
+
+
 def scaled_basis(white, whitening_basis, line_width, box_floor):
     """The basis (12 x n) of a box over the parameter indices ``white``: the fit's whitened
     directions, each scaled to its line width (mean of its two sides) but not below

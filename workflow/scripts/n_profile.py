@@ -8,7 +8,8 @@ from dynesty.utils import quantile
 from emrigas.io import rule_logging, write_netcdf
 from emrigas.likelihood import case_likelihood_from_files
 from emrigas.parameters import INDEX, PARAMETERS, physical_limits
-from emrigas.ridge import OTHERS, RidgeCoordinates, profile_n
+from emrigas.ridge import OTHERS, RidgeCoordinates, describe_cut, profile_n, profile_verdict
+from emrigas.sampling import final_box
 
 sm = snakemake  # noqa: F821
 log = rule_logging(sm)
@@ -23,6 +24,7 @@ with xr.open_dataset(sm.input.posterior) as post:
     extent = (post["round_extent_lower"].values[-1, INDEX["n"]],
               post["round_extent_upper"].values[-1, INDEX["n"]])
     units = [str(u) for u in post["parameter_units"].values]
+    box = final_box(post)
 w = np.exp(ln_w - ln_w.max())
 w /= w.sum()
 like = case_likelihood_from_files(dict(sm.params.case), sm.input.trajectory, sm.input.distance,
@@ -54,15 +56,15 @@ log.info("exact - fast ln L at n = %s: %s", np.round(n[at], 3).tolist(),
 
 q05, q50, q95 = (float(quantile(theta[:, INDEX["n"]], [p], weights=w)[0])
                  for p in (0.05, 0.5, 0.95))
-near = n[prof >= prof.max() - cfg["within"]]
-width = q95 - q05
-checked = fast_err <= cfg["exact_tolerance"]
-flagged = checked and (near.min() < q05 - width or near.max() > q95 + width)
-log.info("n: sampler 90%% [%.3f, %.3f]; profile within %g of its maximum over [%.2f, %.2f]; "
-         "walk ended by %s; %s", q05, q95, cfg["within"], near.min(), near.max(),
-         ridge["stops"], "FLAGGED: the likelihood stays near its maximum a 90%-width beyond "
-         "the sampler's interval" if flagged else ("consistent" if checked else
-                                                     "no verdict: fast ln L off the exact"))
+outside = [box.missed(t) for t in thetas]
+verdict = profile_verdict(n, prof, outside, q05, q95, cfg["within"], fast_err)
+cut = describe_cut(verdict["box_cut"])
+log.info("n: sampler 90%% [%.3f, %.3f]; profile within %.3g of its maximum (%g less twice the "
+         "fast ln L's error) over [%.2f, %.2f]; walk ended by %s; ridge outside the last box "
+         "near the maximum: %s; %s", q05, q95, verdict["margin"], cfg["within"],
+         verdict["near_lo"], verdict["near_hi"], ridge["stops"], cut,
+         "FLAGGED" if verdict["flagged"] else ("consistent" if verdict["checked"] else
+                                               "no verdict: fast ln L off the exact"))
 
 ds = xr.Dataset(
     {"profile_lnl": ("n", prof, {"units": "1", "long_name": "max of the fast ln L over the "
@@ -72,15 +74,20 @@ ds = xr.Dataset(
      "parameter_units": ("parameter", units, {"units": "1"}),
      "exact_lnl": ("exact_n", exact, {"units": "1", "long_name": "exact FFT ln L at the "
                                       "profile's maximiser"}),
-     "exact_n": ("exact_n", n[at], {"units": "1", "long_name": "n of the exact checks"})},
+     "exact_n": ("exact_n", n[at], {"units": "1", "long_name": "n of the exact checks"}),
+     "outside_box": ("n", [len(o) for o in outside], {
+         "units": "1", "long_name": "sampling coordinates of the posterior's last box the "
+         "profile's maximiser lies beyond"})},
     coords={"n": ("n", n, {"units": "1", "long_name": "power-law torque slope"}),
             "parameter": ("parameter", list(PARAMETERS), {"units": "1"})},
     attrs={"case": sm.wildcards.case, "model": "torque", "best_sample_lnl": float(logl.max()),
            "sampler_n_q05": q05, "sampler_n_q50": q50,
-           "sampler_n_q95": q95, "within": cfg["within"],
-           "near_lo": float(near.min()), "near_hi": float(near.max()),
+           "sampler_n_q95": q95, "within": cfg["within"], "margin": verdict["margin"],
+           "near_lo": verdict["near_lo"], "near_hi": verdict["near_hi"],
            "n_walk_range": list(n_range), "walk_stops": ridge["stops"],
-           "exact_minus_fast_max": fast_err, "checked": int(checked), "flagged": int(flagged)})
+           "exact_minus_fast_max": fast_err, "checked": int(verdict["checked"]),
+           "beyond_interval": int(verdict["beyond_interval"]), "box_cut": cut,
+           "flagged": int(verdict["flagged"])})
 write_netcdf(ds, sm.output.profile, config={"case": dict(sm.params.case), "profile": cfg,
                                             "waveform": sm.params.waveform},
              inputs={"posterior": sm.input.posterior, "fit": sm.input.fit,

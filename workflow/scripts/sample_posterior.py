@@ -5,7 +5,6 @@ own best fit that pass the edge test (emrigas.sampling). Checkpoints live under 
 import hashlib
 import os
 
-import numpy as np
 import xarray as xr
 
 from emrigas.io import rule_logging, write_netcdf

@@ -36,6 +36,8 @@ for row in csv.DictReader(open(sm.input.n_profile)):
     facts.n_profiles[row["case"]] = {
         "flagged": row["flagged"] == "True", "q05": float(row["sampler_n_q05"]),
         "q95": float(row["sampler_n_q95"]), "within": float(row["within"]),
+        "margin": float(row["margin"]), "beyond_interval": row["beyond_interval"] == "True",
+        "box_cut": None if row["box_cut"] == "none" else row["box_cut"],
         "near_lo": float(row["near_lo"]), "near_hi": float(row["near_hi"])}
 for case, path in zip(sm.params.table_cases, sm.input.torques):
     with xr.open_dataset(path) as ds:
