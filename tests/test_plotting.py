@@ -1,11 +1,11 @@
-"""The figures' warnings: a posterior still touching its prior box is named in its corner
-plot's title."""
+"""The figures' warnings: a posterior still touching its prior box, or one whose box the
+n-profile check finds cutting the ridge, is named in its corner plot's title."""
 
 import json
 
 import xarray as xr
 
-from emrigas.plotting import uncontained_note
+from emrigas.plotting import box_cut_note, uncontained_note
 
 
 def test_an_uncontained_posterior_is_named_and_a_contained_one_is_not():
@@ -20,3 +20,14 @@ def test_an_uncontained_posterior_is_named_and_a_contained_one_is_not():
     assert note.endswith("z9 lower (0.2% of the mass in its band), z3 upper (8.5% of the mass "
                          "in its band)")
     assert uncontained_note("case1", xr.Dataset(attrs={"contained": 1, "touching": "none"})) == ""
+
+
+def test_a_box_that_cuts_the_ridge_is_named_and_one_that_holds_it_is_not():
+    """The note gives the n and the drop below the maximum of the highest ridge point outside
+    the box, from the n-profile file's ``box_cut_n``/``box_cut_drop`` (written only where the
+    check found a cut); nothing for a profile without them. Fails for a note on every
+    posterior, or one that drops where the box cuts."""
+    cut = xr.Dataset(attrs={"box_cut_n": 4.325, "box_cut_drop": 0.0164, "box_cut": "n = ..."})
+    assert box_cut_note("case1", cut) == ("case1: its BOX CUTS the likelihood's ridge (at n = "
+                                          "4.33, 0.016 below the maximum; n_profile.csv)")
+    assert box_cut_note("case1", xr.Dataset(attrs={"box_cut": "none"})) == ""

@@ -472,9 +472,9 @@ def test_missed_names_the_bounds_a_point_lies_beyond():
 def test_final_box_of_a_stored_posterior_is_its_last_round(tmp_path):
     """``final_box`` rebuilds the last round's box from a written posterior file (the n-profile
     check tests the ridge against it): a box with A and n fixed (as at a slice of fixed n),
-    phi_K direct over its full circle, widened in z3 for round 2. A point 6 sigma out in z3 is inside it but
-    outside round 1's box; one 5 sigma out in z1 as well is missed in z1 alone; phi_K is
-    taken modulo 2 pi. Basis rows and columns swapped, free and fixed parameters mixed up,
+    phi_K direct over its full circle, widened in z3 for round 2. A point 6 sigma out in z3
+    is inside it but outside round 1's box; one 5 sigma out in z1 as well is missed in z1
+    alone; phi_K is taken modulo 2 pi. Basis rows and columns swapped, free and fixed parameters mixed up,
     or round 1 read instead of the last would each fail here."""
     n = len(PARAMETERS)
     rng = np.random.default_rng(2)
@@ -483,8 +483,8 @@ def test_final_box_of_a_stored_posterior_is_its_last_round(tmp_path):
     white = [i for i in range(n) if PARAMETERS[i] not in ("phi_K", "A", "n")]
     basis = np.zeros((n, len(white)))
     basis[white] = np.linalg.qr(rng.standard_normal((len(white), len(white))))[0] * 1e-3
-    first = initial_box(center, basis, white, {"default_width_sigma": 4.0, "phi_K": [0.0, TWO_PI]},
-                        {}, {INDEX["A"]: 1e-5, INDEX["n"]: 4.0})
+    spec = {"default_width_sigma": 4.0, "phi_K": [0.0, TWO_PI]}
+    first = initial_box(center, basis, white, spec, {}, {INDEX["A"]: 1e-5, INDEX["n"]: 4.0})
     upper = first.upper.copy()
     upper[3] = 12.0
     last = replace(first, upper=upper)

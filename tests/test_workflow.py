@@ -106,7 +106,7 @@ EDGES = {
     ("posterior", "n_profile"), ("fit", "n_profile"), ("injection_trajectory", "n_profile"),
     ("distance", "n_profile"), ("n_profile", "n_profiles"), ("n_profiles", "claims"),
     ("n_profiles", "paper_index"), ("n_profile", "plot_n_profiles"),
-    ("plot_n_profiles", "paper_index"),
+    ("plot_n_profiles", "paper_index"), ("n_profile", "plot_corners"),
 }
 
 

@@ -44,6 +44,17 @@ def uncontained_note(case, posterior):
     return f"{case}: UNCONTAINED, its prior box still touched at " + ", ".join(bounds)
 
 
+def box_cut_note(case, profile):
+    """The warning a figure of a torque posterior carries when its n-profile check
+    (``profile``, an n_profile file) found the ridge leaving the posterior's box near the
+    maximum of ln L: every marginal is then the box's. Empty where the box holds it."""
+    if "box_cut_n" not in profile.attrs:
+        return ""
+    at = profile.attrs
+    return (f"{case}: its BOX CUTS the likelihood's ridge (at n = {at['box_cut_n']:.2f}, "
+            f"{at['box_cut_drop']:.2g} below the maximum; n_profile.csv)")
+
+
 def torque_figure(datasets, names):
     """Paper Fig. 1: per case, top: |GW torque|, |disk torque|, |Type I torque| vs r;
     bottom: |FFT| of disk / Type I torque vs M1 k_r. ``datasets`` are results/torques files."""
@@ -153,9 +164,11 @@ def corner_figure(posteriors, names, parameters=INTRINSIC, title=""):
     fig.legend(handles=handles, loc="upper right", fontsize=9, title="90% intervals in titles",
                title_fontsize=8)
     if title:
-        warn = "SURROGATE" in title or "UNCONTAINED" in title
+        warn = any(w in title for w in ("SURROGATE", "UNCONTAINED", "BOX CUTS"))
         fig.suptitle(title, fontsize=10, color="darkred" if warn else "k")
-    fig.subplots_adjust(bottom=0.12, left=0.12, top=0.9)
+    # each title line beyond two takes the height of one from the panels, so that the
+    # warnings clear the top panel's interval text
+    fig.subplots_adjust(bottom=0.12, left=0.12, top=0.9 - 0.013 * max(title.count("\n") - 1, 0))
     return fig
 
 

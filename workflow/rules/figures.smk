@@ -31,6 +31,7 @@ rule plot_torques:
 rule plot_corners:
     input:
         posteriors=expand("results/{case}/posterior_torque.nc", case=CASES),
+        profiles=expand("results/{case}/n_profile.nc", case=CASES),
         code=code("plot_posteriors.py"),
     output:
         corners=[

@@ -88,6 +88,8 @@ ds = xr.Dataset(
            "exact_minus_fast_max": fast_err, "checked": int(verdict["checked"]),
            "beyond_interval": int(verdict["beyond_interval"]), "box_cut": cut,
            "flagged": int(verdict["flagged"])})
+if verdict["box_cut"]:  # for the figures' warning; absent where the box holds the ridge
+    ds.attrs.update(box_cut_n=verdict["box_cut"]["n"], box_cut_drop=verdict["box_cut"]["drop"])
 write_netcdf(ds, sm.output.profile, config={"case": dict(sm.params.case), "profile": cfg,
                                             "waveform": sm.params.waveform},
              inputs={"posterior": sm.input.posterior, "fit": sm.input.fit,
