@@ -12,9 +12,9 @@ Run: `python benchmarks/coverage_slice.py --index 2 --runs 8:100:8 16:100:8 8:60
 [--seed 0] [--cpu 1] [--line 21] [--face-starts 100:10 1000:20]`. With `--line K` it first
 prints the fit at the true n (as the slice makes it, from the truth), the optimiser's ln L
 at each accepted step from the truth, ln L minus the fit's at K points on the straight line
-from the fit to the truth, and the exact FFT ln L minus the fast one at both ends. A chord that dips far below both ends
-while the optimiser climbs from the truth in small steps shows a curved ridge joining them
-(a second maximum would stop the climb). Each run is half-width (sigma):nlive:slices per
+from the fit to the truth, and the exact FFT ln L minus the fast one at both ends. A chord
+that dips far below both ends while the optimiser climbs from the truth in small steps shows
+a curved ridge joining them (a second maximum would stop the climb). Each run is half-width (sigma):nlive:slices per
 move. Prints one JSON line per run: calls, rounds, whether the slice's last box holds the
 truth, ln I and its error, the best ln L, the truth's ln L below it, and the truth's
 quantile in each parameter's marginal of the slice. With `--face-starts NEAREST:STARTS ...`

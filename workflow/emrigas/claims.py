@@ -79,14 +79,14 @@ def _n_profile_flag(facts, case):
     check = facts.n_profiles.get(case)
     if not (check and check["flagged"]):
         return None
-    near = (f"within {check['margin']:.3g} of its maximum" if check["margin"] == check["within"]
-            else f"within {check['margin']:.3g} of its maximum ({check['within']:g} less twice "
-                 f"the fast ln L's error at the exact checks)")
     reasons = []
     if check["box_cut"]:
         reasons.append(f"the sampler's box cuts the likelihood's ridge: at fixed n the best "
                        f"fit of the other parameters lies outside the box at {check['box_cut']}")
     if check["beyond_interval"]:
+        near = f"within {check['margin']:.3g} of its maximum" + (
+            "" if check["margin"] == check["within"] else
+            f" ({check['within']:g} less twice the fast ln L's error at the exact checks)")
         reasons.append(f"the sampler's n interval [{check['q05']:.2f}, {check['q95']:.2f}] "
                        f"(90%) is not the likelihood's: fitting the other parameters at fixed "
                        f"n, ln L stays {near} over n in [{check['near_lo']:.2f}, "
