@@ -62,8 +62,8 @@ torque_tables:
 # envelope integrals carry 1 - chi^2, the chi-weighted samples are summed exactly with the FFT's
 # lag kernel (docs/physics.md section 7). Case 1, 40 points of the torque posterior and twice as
 # far out, against the exact FFT: 0.002-0.20 off without the window (following the templates'
-# plunge offset, up to 56 s), within 0.013 with it where ln L > -200. Case 1's fast ln L then
-# costs ~92 us instead of ~70 (30 samples per call at 10 s).
+# plunge offset, up to 56 s), within 0.013 with it where ln L > -200. The window's ~60 samples
+# per call at 10 s cost case 1's fast ln L about 13 us of its ~67.
 waveform:
   dt_s: 10.0
   noise_curve: scird

@@ -8,8 +8,10 @@ from scipy.stats import kendalltau
 from emrigas.constants import YRSID_SI
 from emrigas.fisher import contour_points, fisher_matrix
 from emrigas.injection import InjectionData
+from emrigas.inner_products import gauss_legendre
 from emrigas.likelihood import ExactLikelihood, FastLikelihood, case_likelihood
 from emrigas.noise import NoiseModel
+from emrigas.orbits import r_isco
 from emrigas.parameters import physical, physical_limits
 from emrigas.torques import TorqueModel
 from emrigas.trajectory import integrate_inspiral, tolerances
@@ -230,3 +232,60 @@ def test_likelihood_is_continuous_where_r0_crosses_the_first_edge(case2):
         values.append(case2.fast(moved))
     assert values[0] == pytest.approx(0.0, abs=1e-4)
     assert values[1] == pytest.approx(0.0, abs=1e-4)
+
+
+def test_node_values_are_the_inspiral_equations_for_both_flux_models(teukolsky):
+    """The fast ln L's node kernel (_panel_nodes: the power-law torque multiplied through,
+    the table inlined, PN and r > r_max through the general flux) against the template
+    integrator's right-hand side (trajectory.rhs): -dt/dr = -1 / (dr/dt), Omega and
+    Omega^(1/3) on a panel across the table's r_max = 100 and on one near the ISCO, for the
+    table and for 4PN. A sign error where Ldot_GW is multiplied through, the r > r_max branch
+    dropped (the table's last polynomial extrapolated) or the two mixed up fail by far more
+    than the 1e-12 allowed; and the torque-regime test must refuse a torque 2x the GW one."""
+    from emrigas.fluxes import FluxModel, flux_at_spin
+    from emrigas.likelihood import MAX_TORQUE_RATIO, _panel_nodes
+    from emrigas.torques import POWER_LAW
+    from emrigas.trajectory import rhs
+
+    x = gauss_legendre(12)[0]
+    a, q, amp, n = 0.9, 1e-4, 1e-6, 4.0  # the torque 3% of the GW one at r = 130
+    tp, tb, tc = np.array([amp, n, 0.0, 0.0]), np.zeros(2), np.zeros((4, 1))
+    for flux in (teukolsky, FluxModel.pn()):
+        cx, pre = flux_at_spin(a, *flux.args)
+        fk, _, xb, _, r_max = flux.args
+        for r_top, r_bot in ((130.0, 80.0), (3.0, r_isco(a) + 1e-3)):
+            g1, om, third = np.empty(12), np.empty(12), np.empty(12)
+            assert _panel_nodes(r_top, r_bot, x, a, q, flux.args, cx, pre, amp, n, g1, om,
+                                third, np.empty((2, 12)))
+            r = 0.5 * (r_top + r_bot) + 0.5 * (r_top - r_bot) * x
+            ref = np.array([rhs(ri, a, q, fk, xb, cx, r_max, pre, POWER_LAW, tp, tb, tc)
+                            for ri in r])
+            np.testing.assert_allclose(g1, -1.0 / ref[:, 0], rtol=1e-12)
+            np.testing.assert_allclose(om, ref[:, 1], rtol=1e-14)
+            np.testing.assert_allclose(third, np.cbrt(ref[:, 1]), rtol=1e-14)
+        # from r = 10 out, Ldot_env / Ldot_N >= A, and Ldot_GW is near Ldot_N there
+        assert not _panel_nodes(12.0, 10.0, x, a, q, flux.args, cx, pre, 2 * MAX_TORQUE_RATIO,
+                                n, g1, om, third, np.empty((2, 12)))
+
+
+def test_a_cut_inside_a_panel_moves_ln_l_only_at_the_quadratures_accuracy(case2):
+    """Two extra cuts in time inside one of the data's panels, where nothing has a kink: the
+    panel's parts take their node values from its Legendre series, so ln L moves by
+    interpolation error only (measured: below 1e-6). Parts mapped onto the wrong stretch of
+    the panel (each part from the cut to the panel's top, or the second part overlapping the
+    first) count some of its time twice and move ln L by far more than the 1e-4 allowed."""
+    from emrigas.likelihood import _fast_lnl
+
+    like = case2.fast
+    args = list(like.args)
+    cuts, t_w, taper, bounds = args[2]
+    grid_t, r = like.data.table[:, 0], like.data.r
+    t_edges = np.interp(-bounds, -r, grid_t)  # the data's panel edges in time (r decreasing)
+    k = np.argmax(np.diff(t_edges))
+    t_a, t_b = t_edges[k], t_edges[k + 1]
+    extra = np.sort(np.r_[cuts, t_a + 0.3 * (t_b - t_a), t_a + 0.6 * (t_b - t_a)])
+    args[2] = (extra, t_w, taper, bounds)
+    points = contour_points(like, case2.theta_injection, _fisher(case2).white_basis, 6, 3.0,
+                            seed=5)
+    for theta in [case2.theta_injection, *points]:
+        assert _fast_lnl(theta, *args) == pytest.approx(like(theta), abs=1e-4)

@@ -3,7 +3,7 @@
 import numpy as np
 import pytest
 
-from emrigas.orbits import angular_momentum, dL_dr, energy, omega_phi, r_isco
+from emrigas.orbits import angular_momentum, dL_dr, energy, omega_cbrt, omega_phi, r_isco
 
 
 def test_isco_known_values():
@@ -49,3 +49,15 @@ def test_newtonian_limit():
     assert 1 - energy(0.7, r) == pytest.approx(0.5 / r, rel=1e-5)
     assert angular_momentum(0.7, r) == pytest.approx(np.sqrt(r), rel=1e-5)
     assert omega_phi(0.7, r) == pytest.approx(r**-1.5, rel=1e-8)
+
+
+def test_omega_cbrt_is_the_cube_root_of_omega():
+    """omega_cbrt (binomial start, two Halley steps) against numpy's cube root from the ISCO
+    (where a r^{-3/2} is largest) to r = 300, for spins up to the flux table's 0.95: within a
+    few ulp. A wrong series coefficient with one Halley step left is off by up to 1e-10, a
+    start without the spin's correction by 1e-5 after both steps, a dropped a everywhere."""
+    for a in (0.0, 0.3, 0.7, 0.9, 0.95):
+        r = np.geomspace(r_isco(a) + 1e-3, 300.0, 2001)
+        om = omega_phi(a, r)
+        third = np.array([omega_cbrt(np.sqrt(ri), oi, a) for ri, oi in zip(r, om)])
+        assert np.max(np.abs(third / np.cbrt(om) - 1.0)) < 4e-15, a

@@ -24,7 +24,7 @@ import math
 import numpy as np
 from numba import njit
 
-from .orbits import omega_phi, r_isco
+from .orbits import omega_cbrt, omega_phi, r_isco
 
 EULER_GAMMA = 0.5772156649015329
 
@@ -137,28 +137,44 @@ def flux_at_spin(a, kind, ub, xb, pp, r_max):
 
 
 @njit(cache=True, error_model="numpy")
-def edot_and_omega(a, r, kind, xb, cx, r_max, pre):
-    """(total flux Edot_inf + Edot_hor per unit (M2/M1)^2, Omega [1/M1], Omega^(1/3)) at radius
-    r from a ``flux_at_spin`` slice, sharing one square root and one cube root (the hot path of
-    the inspiral and of the fast ln L, whose waveform amplitude needs Omega^(2/3) too).
+def table_ratio(sr, xb, cx, pre):
+    """The table's Edot / (32/5 Omega^(10/3)) at radius r <= r_max, given sqrt(r), from a
+    ``flux_at_spin`` slice: small and branch-free, so that the fast ln L's node loop inlines
+    it."""
+    x = (pre[1] - 1.0 / sr) / (pre[1] - pre[2])
+    j = _interval(xb, x)
+    xx = (x - xb[j]) / (xb[j + 1] - xb[j])
+    ratio = 0.0
+    for n in range(cx.shape[1] - 1, -1, -1):
+        ratio = ratio * xx + cx[j, n]
+    return ratio
+
+
+@njit(cache=True, error_model="numpy")
+def edot_given_omega(a, r, sr, om, third, kind, xb, cx, r_max, pre):
+    """Total flux Edot_inf + Edot_hor per unit (M2/M1)^2 at radius r from a ``flux_at_spin``
+    slice, given sqrt(r), Omega [1/M1] and Omega^(1/3).
 
     For r > r_max: 4PN plus the table-minus-PN offset at r_max decaying as (r_max / r)^{9/2}.
     """
-    sr = math.sqrt(r)
-    om = 1.0 / (r * sr + a)
     if kind == FLUX_PN:
-        return edot_pn(a, r), om, np.cbrt(om)
+        return edot_pn(a, r)
     if r <= r_max:
-        x = (pre[1] - 1.0 / sr) / (pre[1] - pre[2])
-        j = _interval(xb, x)
-        xx = (x - xb[j]) / (xb[j + 1] - xb[j])
-        ratio = 0.0
-        for n in range(cx.shape[1] - 1, -1, -1):
-            ratio = ratio * xx + cx[j, n]
+        ratio = table_ratio(sr, xb, cx, pre)
     else:
         ratio = edot_pn_ratio(a, r) + pre[0] * (r_max / r) ** 4.5
-    third = np.cbrt(om)
-    return 6.4 * om * om * om * third * ratio, om, third  # 32/5 v^10 = 32/5 Omega^(10/3)
+    return 6.4 * om * om * om * third * ratio  # 32/5 v^10 = 32/5 Omega^(10/3)
+
+
+@njit(cache=True, error_model="numpy")
+def edot_and_omega(a, r, kind, xb, cx, r_max, pre):
+    """(total flux Edot_inf + Edot_hor per unit (M2/M1)^2, Omega [1/M1], Omega^(1/3)) at radius
+    r from a ``flux_at_spin`` slice, sharing one square root (the hot path of the inspiral,
+    whose waveform amplitude needs Omega^(2/3) too)."""
+    sr = math.sqrt(r)
+    om = 1.0 / (r * sr + a)
+    third = omega_cbrt(sr, om, a)
+    return edot_given_omega(a, r, sr, om, third, kind, xb, cx, r_max, pre), om, third
 
 
 @njit(cache=True)

@@ -28,33 +28,47 @@ import numpy as np
 from numba import njit
 
 from .constants import GPC_S, MTSUN_SI, YRSID_SI
-from .fluxes import flux_at_spin
+from .fluxes import FLUX_TEUKOLSKY, edot_given_omega, flux_at_spin, table_ratio
 from .injection import InjectionData, channels, data_node, plunge_chi
 from .inner_products import (channel_spectra, gauss_legendre, inner_product_fft,
                              spectral_product, tukey_weight)
 from .noise import noise_from_config, psd_value
-from .orbits import dL_dr, r_isco
+from .orbits import dL_dr, omega_cbrt, r_isco
 from .parameters import MAX_TORQUE_RATIO, case_parameters, domain_ok, in_domain, physical
-from .torques import POWER_LAW, TorqueModel
-from .trajectory import integrate_inspiral, tolerances, torques_at
+from .torques import TorqueModel, ldot_power_law
+from .trajectory import integrate_inspiral, tolerances
 from .waveform import envelope_node, observed_frequency, sky_frame
 
 
 @njit(cache=True, error_model="numpy")
-def _panel_nodes(r_top, r_bot, x, a, q, flux, cx, pre, tp, tb, tc, g1, om, third):
+def _panel_nodes(r_top, r_bot, x, a, q, flux, cx, pre, amp, n_pl, g1, om, third, work):
     """Fill g1 with -dt/dr [M1/M1], om with Omega [1/M1] and third with Omega^(1/3) at the
     panel's Gauss nodes in r; False where the template is outside its regime: |Ldot_env| >
     MAX_TORQUE_RATIO |Ldot_GW| (the perturbative, GW-driven inspiral the template and this
-    quadrature assume)."""
+    quadrature assume). The equations of ``trajectory.rhs`` for the power-law torque, with
+    Ldot_GW = -q Edot / Omega multiplied through (one division per node instead of three).
+    The square roots, divisions and Halley steps come first in a loop of their own, which
+    compiles to vector instructions; ``work``: (2, nq) scratch for sqrt(r) and dL/dr."""
     fk, _, xb, _, r_max = flux
     half, mid = 0.5 * (r_top - r_bot), 0.5 * (r_top + r_bot)
+    sr, dl = work[0], work[1]
     for j in range(x.size):
         r = mid + half * x[j]
-        gw, env, om[j], third[j] = torques_at(r, a, q, fk, xb, cx, r_max, pre, POWER_LAW, tp, tb,
-                                              tc)
-        if not abs(env) <= MAX_TORQUE_RATIO * abs(gw):
+        s = math.sqrt(r)  # locals, not the arrays: their stores may alias for the compiler
+        o = 1.0 / (r * s + a)
+        sr[j], om[j], third[j], dl[j] = s, o, omega_cbrt(s, o, a), dL_dr(a, r)
+    for j in range(x.size):
+        r = mid + half * x[j]
+        if fk == FLUX_TEUKOLSKY and r <= r_max:  # the common case, inlined: a call costs more
+            o = om[j]
+            edot = 6.4 * o * o * o * third[j] * table_ratio(sr[j], xb, cx, pre)
+        else:
+            edot = edot_given_omega(a, r, sr[j], om[j], third[j], fk, xb, cx, r_max, pre)
+        gw_om = q * edot
+        env_om = ldot_power_law(amp, n_pl, q, r) * om[j]  # -Ldot_GW Omega and Ldot_env Omega
+        if not abs(env_om) <= MAX_TORQUE_RATIO * abs(gw_om):
             return False
-        g1[j] = -dL_dr(a, r) / (gw + env)
+        g1[j] = dl[j] * om[j] / (gw_om - env_om)
     return True
 
 
@@ -127,16 +141,15 @@ def _legendre_coefficients(coef, values):
 
 
 @njit(cache=True, error_model="numpy")
-def _resample_panel(values, coef, x, lo):
-    """A panel's node values re-sampled at the Gauss nodes of its part [lo, 1] (in its own
-    coordinate), through the Legendre series of its interpolant: the values of a smooth
-    integrand at the new nodes to the quadrature's own accuracy, without new evaluations."""
-    a = _legendre_coefficients(coef, values)
+def _series_at_nodes(a, x, lo, hi):
+    """The Legendre series ``a`` of a panel's interpolant at the Gauss nodes ``x`` of its part
+    [lo, hi] (in its own coordinate): the values of a smooth integrand at the new nodes to the
+    quadrature's own accuracy, without new evaluations."""
     nq = x.size
     out = np.empty(nq)
     p = np.empty(nq + 1)
     for j in range(nq):
-        xx = lo + (1.0 - lo) * 0.5 * (x[j] + 1.0)
+        xx = lo + (hi - lo) * 0.5 * (x[j] + 1.0)
         p[0], p[1] = 1.0, xx
         for m in range(1, nq - 1):
             p[m + 1] = _REC_A[m] * xx * p[m] - _REC_B[m] * p[m - 1]
@@ -198,14 +211,20 @@ def _window_samples(js, t_lo, t_hi, last, plunge, panel, m1_s, m2_over_d, sky, p
     ``out`` (2, n); returns the next sample index."""
     _, t0, dt, weight, _, _ = plunge
     x_prev, t_prev = 1.0, t_lo
+    x1 = x2 = 0.0  # x of the two samples before x_prev
+    n_here = 0  # samples solved in this panel: equally spaced in t, so after three of them
+    # a quadratic through the last three starts Newton within ~(dx)^3 of the root
     while js < weight.size:
         t_s = t0 + js * dt
         if not (t_s < t_hi or (last and t_s <= t_hi)):
             break
         if t_s >= t_lo:
-            x_prev, e1, e2, psi, _ = _template_point(t_s, _linear_guess(x_prev, t_prev, t_s, t_hi),
-                                                     panel, m1_s, m2_over_d, sky, p)
+            guess = 3.0 * (x_prev - x1) + x2 if n_here >= 3 else _linear_guess(x_prev, t_prev,
+                                                                                t_s, t_hi)
+            x2, x1 = x1, x_prev
+            x_prev, e1, e2, psi, _ = _template_point(t_s, guess, panel, m1_s, m2_over_d, sky, p)
             t_prev = t_s
+            n_here += 1
             g = complex(math.cos(psi), math.sin(psi))
             out[0, js] = weight[js] * (e1 * g).real
             out[1, js] = weight[js] * (e2 * g).real
@@ -300,13 +319,10 @@ def _fast_terms(theta, r_stop, layout, flux, quad, noise, data, het, plunge):
     m1_s = m1_msun * MTSUN_SI
     m2_over_d = q * m1_s / (d_gpc * GPC_S)
     cx, pre = flux_at_spin(a, flux[0], flux[1], flux[2], flux[3], flux[4])
-    tp = np.array([amp, n_pl, 0.0, 0.0])
-    tb = np.zeros(2)
-    tc = np.zeros((4, 1))
     nq = x.size
     g1, om, g2, third = np.empty(nq), np.empty(nq), np.empty(nq), np.empty(nq)
     t_nodes, phi_nodes = np.empty(nq), np.empty(nq)
-    work = np.empty(nq + 1)
+    work, node_work = np.empty(nq + 1), np.empty((2, nq))
     samples = np.zeros((2, plunge[3].size))
     dh, hh, nh = 0.0, 0.0, 0.0
     t_top, phi_top, r_top = 0.0, phi0, r0
@@ -315,22 +331,37 @@ def _fast_terms(theta, r_stop, layout, flux, quad, noise, data, het, plunge):
     while ib < bounds.size and bounds[ib] >= r0:
         ib += 1
     icut = 0
+    # a parent panel [r_top_p, r_bot_p] between two bounds gets its 12 evaluations once; a cut
+    # inside it ends a part there, and every part [x_lo, x_hi] of it (its own coordinate)
+    # takes its node values from the parent's Legendre series: the torques and fluxes are
+    # smooth across the cuts, only the window and the data's end are not
+    parent = False
     while True:
-        r_bot, ib_next = _panel_bottom(bounds, ib, r_top, r_stop)
-        if not _panel_nodes(r_top, r_bot, x, a, q, flux, cx, pre, tp, tb, tc, g1, om, third):
-            return np.nan, np.nan, np.nan
-        half = 0.5 * (r_top - r_bot)
-        dt_whole = 0.0
-        for j in range(nq):
-            dt_whole += w[j] * g1[j]
-        split = t_top + half * dt_whole > cuts[icut] / m1_s
-        if split:  # end the panel where t reaches the cut; the next panel starts there
-            x_cut = _time_to_x(_legendre_coefficients(coef, g1), half, t_top,
-                               cuts[icut] / m1_s, 0.0, work)
-            r_bot = 0.5 * (r_top + r_bot) + half * x_cut
-            half = 0.5 * (r_top - r_bot)
-            g1[:], om[:] = _resample_panel(g1, coef, x, x_cut), _resample_panel(om, coef, x, x_cut)
+        if not parent:
+            r_bot_p, ib_next = _panel_bottom(bounds, ib, r_top, r_stop)
+            if not _panel_nodes(r_top, r_bot_p, x, a, q, flux, cx, pre, amp, n_pl, g1, om,
+                                third, node_work):
+                return np.nan, np.nan, np.nan
+            half_p, mid_p, t_top_p = 0.5 * (r_top - r_bot_p), 0.5 * (r_top + r_bot_p), t_top
+            dt_whole = 0.0
+            for j in range(nq):
+                dt_whole += w[j] * g1[j]
+            t_bot_p = t_top + half_p * dt_whole
+            parent, whole, x_hi = True, True, 1.0
+        split = t_bot_p > cuts[icut] / m1_s
+        if split or not whole:
+            if whole:  # the parent's first part: its own node values make the series
+                a_g1, a_om = _legendre_coefficients(coef, g1), _legendre_coefficients(coef, om)
+                whole = False
+            x_lo = _time_to_x(a_g1, half_p, t_top_p, cuts[icut] / m1_s, 0.0, work) if split \
+                else -1.0
+            g1[:], om[:] = _series_at_nodes(a_g1, x, x_lo, x_hi), _series_at_nodes(a_om, x, x_lo,
+                                                                                  x_hi)
             third[:] = np.cbrt(om)
+        else:
+            x_lo = -1.0
+        r_bot = mid_p + half_p * x_lo if split else r_bot_p  # exactly the parent's edge
+        half = 0.5 * (r_top - r_bot)
         dt_panel, dphi_panel = _panel_integrals(jmat, w, g1, om, g2, t_nodes, phi_nodes)
         for j in range(nq):
             t_nodes[j] = t_top + half * t_nodes[j]
@@ -342,7 +373,9 @@ def _fast_terms(theta, r_stop, layout, flux, quad, noise, data, het, plunge):
                 continue
             e1, e2, doppler, f = envelope_node(t_s, om[j], m1_s, m2_over_d, sky, third[j])
             wt = half * w[j] * g1[j] * m1_s * tukey_weight(t_s, t_w, taper) ** 2 * envelope_part
-            hh += wt * (abs(e1) ** 2 + abs(e2) ** 2) / psd_value(f, noise_code, t_obs_yr)
+            # |H|^2 from its parts: abs() of a complex takes a hypot (a square root)
+            power = e1.real * e1.real + e1.imag * e1.imag + e2.real * e2.real + e2.imag * e2.imag
+            hh += wt * power / psd_value(f, noise_code, t_obs_yr)
             if t_s < d_end:
                 d1, d2, psi_d, fd = data_node(t_s, data)
                 dpsi = psi_d - 2.0 * phi_nodes[j] - doppler
@@ -371,8 +404,9 @@ def _fast_terms(theta, r_stop, layout, flux, quad, noise, data, het, plunge):
             break
         if split:
             icut += 1
+            x_hi = x_lo
         else:
-            ib = ib_next
+            ib, parent = ib_next, False
         t_top, phi_top, r_top = t_bot, phi_top + half * dphi_panel, r_bot
     if js > 0:
         dh_w, hh_w = _window_products(plunge, samples, js)

@@ -26,6 +26,21 @@ def omega_phi(a, r):
     return 1.0 / (r * np.sqrt(r) + a)
 
 
+@njit(cache=True, error_model="numpy")
+def omega_cbrt(sr, om, a):
+    """Omega^(1/3) from sqrt(r) and Omega = 1 / (r^{3/2} + a): r^{-1/2} (1 + u)^{-1/3} with
+    u = a r^{-3/2} <= 0.35 for a <= 0.95 outside the ISCO, from its binomial series to u^4
+    (error < 7e-4) and two Halley steps on y^3 = Omega (each cubes the error): within a few
+    ulp of np.cbrt, at less than half its cost on the fast ln L's hot path."""
+    z = 1.0 / sr
+    u = a * z * z * z
+    y = z * (1.0 + u * (-1.0 / 3.0 + u * (2.0 / 9.0 + u * (-14.0 / 81.0 + u * (35.0 / 243.0)))))
+    for _ in range(2):
+        y3 = y * y * y
+        y = y * (y3 + 2.0 * om) / (2.0 * y3 + om)
+    return y
+
+
 @njit(cache=True)
 def energy(a, r):
     """Specific orbital energy E [dimensionless, per unit M2]."""
