@@ -53,9 +53,9 @@ import time
 from dataclasses import dataclass, replace
 
 import numpy as np
-from numba import njit
-
+from .likelihood import FastLikelihood
 from .parameters import PARAMETERS, PERIODIC, TWO_PI, UNITS
+from .rslice import CompiledRSlice, box_theta, outside_limits
 
 SAMPLER_KEYS = ("nlive", "bound", "sample", "dlogz", "walks", "maxcall")
 
@@ -402,41 +402,39 @@ def widen(box, touched, factor, limits, center):
     return replace(box, lower=lo, upper=hi, hard_lower=hard_lo, hard_upper=hard_hi)
 
 
-@njit(cache=True)
-def outside_limits(theta, index, lower, upper):
-    """True if some theta[index[k]] lies below lower[k] or above upper[k]: compiled, since
-    the sampler asks at every call and numpy's reductions cost ~8 us of a ~190 us call."""
-    for k in range(index.size):
-        value = theta[index[k]]
-        if value < lower[k] or value > upper[k]:
-            return True
-    return False
-
-
 class Posterior:
-    """Prior transform and ln L over a box's sampling coordinates (picklable)."""
+    """Prior transform and ln L over a box's sampling coordinates (picklable). ``transform``
+    bundles the box for the compiled move (``rslice``): (lower, width, center, B^T, direct
+    indices, limit indices, limit lows, limit highs)."""
 
     def __init__(self, like, box):
         self.like, self.box = like, box
         self.lo, self.width = box.lower, box.upper - box.lower
         self.nw = len(box.white)
-        self.basis_t = np.ascontiguousarray(box.basis.T)
-        self.direct = np.array(box.direct, int)
-        self.limit_index = np.array([PARAMETERS.index(n) for n, _, _ in box.limits], int)
-        self.limit_lo = np.array([lo for _, lo, _ in box.limits])
-        self.limit_hi = np.array([hi for _, _, hi in box.limits])
+        limits = box.limits
+        self.transform = (np.asarray(self.lo, float), np.asarray(self.width, float),
+                          np.asarray(box.center, float), np.ascontiguousarray(box.basis.T, float),
+                          np.array(box.direct, np.int64),
+                          np.array([PARAMETERS.index(n) for n, _, _ in limits], np.int64),
+                          np.array([lo for _, lo, _ in limits], float),
+                          np.array([hi for _, _, hi in limits], float))
 
     @property
     def ndim(self):
         return self.lo.size
 
+    @property
+    def compiled(self):
+        """True if the whole slice move can run compiled: the ln L is the fast one."""
+        return type(self.like) is FastLikelihood
+
     def prior_transform(self, u):
         return self.lo + u * self.width
 
     def loglike(self, x):
-        theta = self.box.center + x[:self.nw] @ self.basis_t
-        theta[self.direct] = x[self.nw:]
-        if outside_limits(theta, self.limit_index, self.limit_lo, self.limit_hi):
+        _, _, center, basis_t, direct, index, lower, upper = self.transform
+        theta = box_theta(x, center, basis_t, direct)
+        if outside_limits(theta, index, lower, upper):
             return -np.inf
         return self.like(theta)
 
@@ -471,9 +469,12 @@ def run(post, settings, checkpoint, seed=0, checkpoint_every=60.0, log=None):
         if maxcall is not None:
             maxcall = max(maxcall - done, 0)
     else:
+        sample = settings["sample"]
+        if sample == "rslice" and post.compiled:  # the same move, compiled (``rslice``)
+            sample = CompiledRSlice(problem=post, slices=kw.pop("slices", 3 + post.ndim))
         sampler = dynesty.NestedSampler(
             post.loglike, post.prior_transform, post.ndim, nlive=settings["nlive"],
-            bound=settings["bound"], sample=settings["sample"], periodic=post.box.periodic,
+            bound=settings["bound"], sample=sample, periodic=post.box.periodic,
             rstate=np.random.default_rng(seed), **kw)
     sampler.run_nested(dlogz=settings["dlogz"], maxcall=maxcall, checkpoint_file=checkpoint,
                        checkpoint_every=checkpoint_every, resume=resumed, print_progress=True,
