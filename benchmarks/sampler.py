@@ -7,14 +7,16 @@ Run: `python benchmarks/sampler.py [--case case2_analytic] [--model torque]
 injection, fit and first prior box are computed in memory as the workflow's rules compute them
 (no results/ needed); every run samples that box, one round, no edge test, with the config's
 other sampler settings. `--runs` lists [method:]slices:seed entries, method a dynesty
-sampling method (the config's if left out; e.g. unif:1:1); by default the config's slices
+sampling method (the config's if left out; e.g. unif:1:1), or rslice-python: dynesty's own
+rslice move in Python, the baseline of the compiled one that 'rslice' runs on the fast ln L
+(`emrigas.rslice`); by default the config's slices
 and dynesty's default 3 + ndim = 15, both with the config's seed (with --edge-test only the
 config's); `--nlive` replaces the config's live points;
 `--final-box` samples instead the last box of the workflow's own run
 (`results/<case>/posterior_<model>.nc`); `--edge-test` runs instead the workflow's whole
 procedure from the first box (pilot, edge test, its rounds: `sampling.sample_with_edge_test`),
 for every setting once with and once without `sampler.edge.pilot_rescale`. Prints JSON: per run
-calls (per round with --edge-test), wall time, ln Z with its error, ln int L dtheta (ln Z plus
+calls (per round with --edge-test), wall time and its us per call, ln Z with its error, ln int L dtheta (ln Z plus
 the box's log volume: comparable between boxes), and every parameter's weighted median and sd;
 against the first run, the calls ratio and every parameter's sd ratio and median shift (in the
 first run's sd); over all runs, the spread (max - min) of ln Z (of ln int L dtheta with
@@ -35,7 +37,18 @@ import yaml
 ROOT = Path(__file__).resolve().parents[1]
 
 
-METHODS = ("unif", "rwalk", "slice", "rslice")
+METHODS = ("unif", "rwalk", "slice", "rslice", "rslice-python")
+
+
+class PythonCall:
+    """The fast ln L behind a plain Python call: the sampler then takes dynesty's own rslice
+    move (``sampling.Posterior.compiled`` is False), the baseline of the compiled one."""
+
+    def __init__(self, like):
+        self.like = like
+
+    def __call__(self, theta):
+        return self.like(theta)
 
 
 def slices_seed(text):
@@ -110,16 +123,19 @@ def main():
         ([] if args.edge_test else [(None, 15, seed)])
     for method, slices, run_seed in args.runs or default_runs:
         run_settings = dict(settings, walks=slices, sample=method or settings["sample"])
+        lnl = like.fast
+        if run_settings["sample"] == "rslice-python":
+            lnl, run_settings["sample"] = PythonCall(like.fast), "rslice"
         for rescale in (False, True) if args.edge_test else (None,):
             with tempfile.TemporaryDirectory() as tmp:
                 t0 = time.perf_counter()
                 if rescale is None:
-                    res, info = run(Posterior(like.fast, box), run_settings,
+                    res, info = run(Posterior(lnl, box), run_settings,
                                     str(Path(tmp) / "ck.pkl"), seed=run_seed)
                     run_box, calls = box, info["n_likelihood_calls"]
                 else:
                     res, run_box, rounds = sample_with_edge_test(
-                        like.fast, box, fit.theta, run_settings,
+                        lnl, box, fit.theta, run_settings,
                         dict(sampler["edge"], pilot_rescale=rescale), limits, tmp,
                         {"benchmark": args.case}, seed=run_seed, checkpoint_every=1e9)
                     calls = sum(r["n_likelihood_calls"] for r in rounds)
@@ -128,9 +144,9 @@ def main():
             theta = run_box.theta(res["samples"])[:, run_box.free]
             sd = np.sqrt(w @ (theta - w @ theta) ** 2)
             median = [float(quantile(col, [0.5], weights=w)[0]) for col in theta.T]
-            entry = {"sample": run_settings["sample"], "slices": slices, "seed": run_seed,
+            entry = {"sample": method or settings["sample"], "slices": slices, "seed": run_seed,
                      "nlive": settings["nlive"],
-                     "calls": calls, "wall_s": wall,
+                     "calls": calls, "wall_s": wall, "us_per_call": 1e6 * wall / calls,
                      "logz": float(res["logz"][-1]), "logzerr": float(res["logzerr"][-1]),
                      "ln_int_L": float(res["logz"][-1] + run_box.log_volume),
                      "median": dict(zip(box.names, median)),

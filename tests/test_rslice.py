@@ -72,15 +72,32 @@ def _quadrature(post):
     return ln_z, sum(mean_z) / mass, masses[0] / mass
 
 
+def _check(res, box, ln_z, mean_z, share):
+    w = weights_of(res)
+    x = res["samples"]
+    assert abs(res["logz"][-1] - ln_z) < 3.0 * res["logzerr"][-1], (res["logz"][-1], ln_z)
+    sd_z = np.sqrt(w @ (x[:, 0] - w @ x[:, 0]) ** 2)
+    n_eff = 1.0 / np.sum(w**2)
+    assert abs(w @ x[:, 0] - mean_z) < 4.0 * sd_z / np.sqrt(n_eff), (w @ x[:, 0], mean_z)
+    near_main = np.abs((x[:, 1] - box.center[PHI0] + np.pi) % TWO_PI - np.pi) < np.pi / 2
+    assert abs(w @ near_main - share) < 0.1, (w @ near_main, share)
+
+
 @pytest.mark.slow
 def test_compiled_move_gives_the_quadratures_evidence_and_both_peaks(problem, tmp_path,
                                                                      monkeypatch):
-    """Nested sampling with the compiled move reproduces the quadrature's ln Z within 3 of its
-    errors, the posterior mean of z, and an equal share of the two Phi0 peaks, one of which
-    straddles the box's seam. Fails if the periodic shift is not undone (the mass at the seam
-    is lost or doubled), if the box transform or the limits differ from ``Posterior.loglike``,
-    or if the slice's shrinkage or acceptance is biased; the count of compiled moves shows
-    the run used them."""
+    """Nested sampling with the compiled move (as ``sampling.run`` sets it up) reproduces the
+    quadrature's ln Z within 3 of its errors, the posterior mean of z, and an equal share of
+    the two Phi0 peaks, one of which straddles the box's seam; then again with the switch to
+    doubling at the first expansion (``max_expand`` = 0: the first such move finishes in
+    dynesty's doubling code, and dynesty's own move takes every later one). Fails if the
+    periodic shift is not undone (the mass at the seam is lost or doubled: the slice then
+    shrinks onto its start), if the box transform or the limits differ from
+    ``Posterior.loglike``, or if the slice's stepping out, shrinkage or acceptance is biased
+    (one-sided stepping out moves the peaks' shares to 0.61); the count of compiled moves
+    shows the runs used them."""
+    import dynesty
+
     like, box = problem
     post = Posterior(like.fast, box)
     assert post.compiled and box.periodic == [1]
@@ -92,15 +109,48 @@ def test_compiled_move_gives_the_quadratures_evidence_and_both_peaks(problem, tm
         return original(args)
 
     monkeypatch.setattr(CompiledRSlice, "sample", staticmethod(counted))
-    ln_z, mean_z, share = _quadrature(post)
+    expect = _quadrature(post)
     settings = {"nlive": 300, "bound": "multi", "sample": "rslice", "walks": 8, "dlogz": 0.05}
     res, _ = run(post, settings, str(tmp_path / "ck.pkl"), seed=3)
     assert len(moves) > 1000
-    w = weights_of(res)
-    x = res["samples"]
-    assert abs(res["logz"][-1] - ln_z) < 3.0 * res["logzerr"][-1], (res["logz"][-1], ln_z)
-    sd_z = np.sqrt(w @ (x[:, 0] - w @ x[:, 0]) ** 2)
-    n_eff = 1.0 / np.sum(w**2)
-    assert abs(w @ x[:, 0] - mean_z) < 4.0 * sd_z / np.sqrt(n_eff), (w @ x[:, 0], mean_z)
-    near_main = np.abs((x[:, 1] - box.center[PHI0] + np.pi) % TWO_PI - np.pi) < np.pi / 2
-    assert abs(w @ near_main - share) < 0.1, (w @ near_main, share)
+    _check(res, box, *expect)
+    moves.clear()
+    sampler = dynesty.NestedSampler(
+        post.loglike, post.prior_transform, 2, nlive=300, bound="multi", periodic=box.periodic,
+        sample=CompiledRSlice(problem=post, slices=8, max_expand=0),
+        rstate=np.random.default_rng(4))
+    sampler.run_nested(dlogz=0.05, print_progress=False)
+    assert len(moves) > 1000
+    _check(sampler.results, box, *expect)
+
+
+@pytest.mark.parametrize("max_expand", [1000, 0])
+def test_a_move_returns_a_consistent_point_above_the_bound(problem, max_expand):
+    """One move from a point near the peak, done in compiled code (max_expand 1000) or
+    handed to dynesty's doubling after its first slice (0): the point it returns lies above
+    ln L*, its v is the prior transform of its u and its ln L is what ``Posterior.loglike``
+    gives there, to the last bit. Fails if the hand-over continues from the wrong point or
+    returns the compiled part's ln L for a point that moved on, if the periodic coordinate
+    is returned shifted, or if a call count is lost (dynesty's ncalls must cover three calls a
+    slice at least, and the fast ln L's own count grow by at most as many)."""
+    from dynesty.internal_samplers import SamplerArgument
+
+    like, box = problem
+    post = Posterior(like.fast, box)
+    move = CompiledRSlice(problem=post, slices=8, max_expand=max_expand, ndim=2, periodic=[1])
+    u0 = np.array([0.5, 0.04 / TWO_PI])
+    lnl0 = post.loglike(post.prior_transform(u0))
+    calls0 = like.fast.n_calls
+    out = move.sample(SamplerArgument(u=u0, loglstar=lnl0 - 3.0, axes=0.05 * np.eye(2), scale=1.0,
+                                      prior_transform=post.prior_transform,
+                                      loglikelihood=post.loglike,
+                                      rseed=np.random.SeedSequence(11),
+                                      kwargs=move.sampler_kwargs))
+    made = like.fast.n_calls - calls0
+    assert out.logl > lnl0 - 3.0
+    assert np.array_equal(out.v, post.prior_transform(out.u))
+    assert np.all((out.u > 0) & (out.u < 1))
+    assert out.logl == post.loglike(out.v)
+    assert out.ncalls >= 8 * 3  # two ends and one proposal at least, per slice
+    assert 3 <= made <= out.ncalls
+    assert out.tuning_info["expansion_warning_set"] == (max_expand == 0)

@@ -79,8 +79,7 @@ def _box_lnl(u, transform, like, counts):
 @njit(cache=True, error_model="numpy")
 def _slice(u, direction, periodic, loglstar, transform, like, counts):
     """One slice from u along ``direction`` (stepping out, then shrinkage). Returns (new u,
-    its ln L, expansions, contractions); u is not changed. Expansions beyond MAX_EXPAND give
-    the caller the cue to switch to doubling, as dynesty's warning does."""
+    its ln L, expansions, contractions); u is not changed."""
     n = u.size
     shift = np.empty(periodic.size)
     base = u.copy()
@@ -132,12 +131,12 @@ DONE, DOUBLING, STUCK = 0, 1, 2
 
 
 @njit(cache=True, error_model="numpy")
-def _move(u, loglstar, axes, scale, slices, seed, periodic, transform, like):
+def _move(u, loglstar, axes, scale, slices, max_expand, seed, periodic, transform, like):
     """``slices`` slices from u along random directions of ``axes`` x ``scale``. Returns (u,
     ln L, slices done, outcome, counts: [points (dynesty's calls), failed quadratures,
-    expansions, contractions, fast ln L calls]):
-    DOUBLING after a slice stepped out more than MAX_EXPAND times (the caller does the rest
-    with doubling), STUCK if a slice shrank onto its start."""
+    expansions, contractions, fast ln L calls]): DOUBLING after a slice stepped out more
+    than ``max_expand`` times (the caller does the rest with doubling), STUCK if a slice
+    shrank onto its start."""
     np.random.seed(seed)
     n = u.size
     counts = np.zeros(5, np.int64)
@@ -154,7 +153,7 @@ def _move(u, loglstar, axes, scale, slices, seed, periodic, transform, like):
         counts[3] += n_contract
         if not math.isfinite(value):
             return u, value, s + 1, STUCK, counts
-        if n_expand > MAX_EXPAND:
+        if n_expand > max_expand:
             return u, value, s + 1, DOUBLING, counts
     return u, value, slices, DONE, counts
 
@@ -162,11 +161,14 @@ def _move(u, loglstar, axes, scale, slices, seed, periodic, transform, like):
 class CompiledRSlice(RSliceSampler):
     """dynesty's 'rslice' move, compiled (module docstring), for a ``sampling.Posterior``
     whose ln L is a ``likelihood.FastLikelihood``: ``problem`` = that Posterior. The fast ln L's
-    ``n_calls`` and ``n_failed`` count the move's calls as its own calls would."""
+    ``n_calls`` and ``n_failed`` count the move's calls as its own calls would.
+    ``max_expand``: the expansions of one slice beyond which the move switches to doubling
+    (dynesty's 1000; smaller in the tests, to take that path)."""
 
-    def __init__(self, problem=None, **kwargs):
-        super().__init__(problem=problem, **kwargs)
+    def __init__(self, problem=None, max_expand=MAX_EXPAND, **kwargs):
+        super().__init__(problem=problem, max_expand=max_expand, **kwargs)
         self.sampler_kwargs["problem"] = problem
+        self.sampler_kwargs["max_expand"] = int(max_expand)
 
     @staticmethod
     def sample(args):
@@ -179,7 +181,7 @@ class CompiledRSlice(RSliceSampler):
         seed = int(rstate.integers(2**32))
         u, logl, done, outcome, counts = _move(
             np.array(args.u, float), float(args.loglstar), np.ascontiguousarray(args.axes, float),
-            float(args.scale), slices, seed,
+            float(args.scale), slices, kwargs["max_expand"], seed,
             np.asarray(periodic if periodic is not None else [], np.int64), post.transform,
             post.like.args)
         post.like.n_calls += int(counts[4])
