@@ -154,3 +154,34 @@ def test_a_move_returns_a_consistent_point_above_the_bound(problem, max_expand):
     assert out.ncalls >= 8 * 3  # two ends and one proposal at least, per slice
     assert 3 <= made <= out.ncalls
     assert out.tuning_info["expansion_warning_set"] == (max_expand == 0)
+
+
+def test_compiled_support_test_is_box_contains():
+    """``in_support`` on ``support_args(box)`` decides as ``Box.contains`` at 20000 points
+    scattered over and beyond a box with ten whitened coordinates (a random correlated
+    basis), a direct azimuth over its full circle (points moved by whole turns) and a direct
+    cos theta_K cut by its limit, with limits on the whitened azimuths. Fails if the inverse
+    is applied transposed (the mutation run), the azimuth is not wrapped into the box's
+    period, or the direct coordinates' bounds are taken in the wrong order."""
+    from emrigas.rslice import in_support, support_args
+    from emrigas.sampling import initial_box
+
+    rng = np.random.default_rng(8)
+    limits = {"cos_theta_S": (-1.0, 1.0), "cos_theta_K": (-1.0, 1.0), "D_L": (0.0, np.inf),
+              "phi_K": (0.0, TWO_PI)}
+    spec = {"default_width_sigma": 3.0, "phi_K": [1.0, 1.0 + TWO_PI], "cos_theta_K": [0.4, 1.2]}
+    mu = np.array([13.8, 6.9, 0.9, 15.0, 1.0, 3.0, 0.3, 2.0, 0.8, 1.0, 1e-5, 4.0])
+    white = [i for i in range(12) if i not in (INDEX["phi_K"], INDEX["cos_theta_K"])]
+    basis = np.zeros((12, 10))
+    basis[white] = rng.standard_normal((10, 10)) * 0.1 + np.eye(10) * 0.3
+    box = initial_box(mu, basis, white, spec, limits)
+    assert box.periodic == [11]
+    support = support_args(box)
+    mid, half = 0.5 * (box.lower + box.upper), 0.5 * (box.upper - box.lower)
+    x = mid + half * rng.uniform(-1.3, 1.3, (20000, box.lower.size))
+    theta = box.theta(x)
+    theta[:, INDEX["phi_K"]] += TWO_PI * rng.integers(-2, 3, 20000)
+    fast = np.array([in_support(t, support) for t in theta])
+    slow = np.array([box.contains(t) for t in theta])
+    assert np.array_equal(fast, slow), np.flatnonzero(fast != slow)[:5]
+    assert 0.02 < fast.mean() < 0.5  # both answers are tested

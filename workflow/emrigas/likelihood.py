@@ -80,37 +80,25 @@ _REC_A, _REC_B, _TAIL = (2 * _M + 1) / (_M + 1), _M / (_M + 1), 1.0 / (2 * _M + 
 
 
 @njit(cache=True, error_model="numpy")
-def _series_pair(a, b, xx, p):
-    """(sum a_m P_m(xx), int_xx^1 sum b_m P_m) of two Legendre series with one recurrence;
-    p: work array."""
+def _newton_x(a, half, t_top, tau, xx, p):
+    """(xx, s): x = xx + s in [-1, 1] where t(x) = t_top + half int_x^1 p = tau, for the
+    Legendre series ``a`` of a panel's -dt/dr, by bracketed Newton iteration from ``xx``, to
+    |dx| < 1e-12 (the round-off of t ~ 1e7 M1 limits x to ~1e-14; 1e-12 is 1e-6 s of a 0.1-yr
+    panel): Newton converges quadratically: after a step s the error left is about
+    |p'/(2p)| s^2, below 1e-12 for s < 1e-7 unless -dt/dr changes by a factor e within 0.005
+    in x, so the step that would only confirm it is not taken. On return p holds
+    P_0..P_nq at the last iterate xx, for the caller's other series there (s = 0 if the
+    iteration did not converge)."""
     nq = a.size
-    p[0], p[1] = 1.0, xx
-    for m in range(1, nq):
-        p[m + 1] = _REC_A[m] * xx * p[m] - _REC_B[m] * p[m - 1]
-    value, tail = a[0], b[0] * (1.0 - xx)
-    for m in range(1, nq):
-        value += a[m] * p[m]
-        tail += b[m] * (p[m - 1] - p[m + 1]) * _TAIL[m]
-    return value, tail
-
-
-@njit(cache=True, error_model="numpy")
-def _series(a, xx, p):
-    """(sum a_m P_m(xx), int_xx^1 sum a_m P_m) of a Legendre series; p: work array."""
-    return _series_pair(a, a, xx, p)
-
-
-@njit(cache=True, error_model="numpy")
-def _time_to_x(a, half, t_top, tau, xx, p):
-    """x in [-1, 1] where t(x) = t_top + half int_x^1 p = tau, for the Legendre series ``a``
-    of a panel's -dt/dr, by bracketed Newton iteration from ``xx``, to |dx| < 1e-12 (the
-    round-off of t ~ 1e7 M1 limits x to ~1e-14; 1e-12 is 1e-6 s of a 0.1-yr panel): Newton
-    converges quadratically: after a step s the error left is about |p'/(2p)| s^2, below
-    1e-12 for s < 1e-7 unless -dt/dr changes by a factor e within 0.005 in x, so the step
-    that would only confirm it is not taken."""
     lo, hi = -1.0, 1.0
     for _ in range(50):
-        slope, tail = _series(a, xx, p)
+        p[0], p[1] = 1.0, xx
+        for m in range(1, nq):
+            p[m + 1] = _REC_A[m] * xx * p[m] - _REC_B[m] * p[m - 1]
+        slope, tail = a[0], a[0] * (1.0 - xx)
+        for m in range(1, nq):
+            slope += a[m] * p[m]
+            tail += a[m] * (p[m - 1] - p[m + 1]) * _TAIL[m]
         resid = t_top + half * tail - tau  # decreasing in x
         if resid > 0.0:
             lo = xx
@@ -121,9 +109,16 @@ def _time_to_x(a, half, t_top, tau, xx, p):
             continue
         step = resid / (half * slope)
         if abs(step) < 1e-7:  # before the bracket test: a zero residual is no reason to bisect
-            return xx + step
+            return xx, step
         xx = xx + step if lo < xx + step < hi else 0.5 * (lo + hi)
-    return xx
+    return xx, 0.0
+
+
+@njit(cache=True, error_model="numpy")
+def _time_to_x(a, half, t_top, tau, xx, p):
+    """x in [-1, 1] where the panel's t(x) = tau (``_newton_x``); p: work array."""
+    x0, step = _newton_x(a, half, t_top, tau, xx, p)
+    return x0 + step
 
 
 @njit(cache=True, error_model="numpy")
@@ -164,12 +159,20 @@ def _series_at_nodes(a, x, lo, hi):
 def _template_point(t_s, guess, panel, m1_s, m2_over_d, sky, p):
     """(x, H_I, H_II, Psi, f_gw [Hz]) of the template at time t_s [s] inside a panel
     ``panel`` = (a1, a2, a3, half, t_top, phi_top): the Legendre series of its -dt/dr, -dPhi/dr
-    and Omega, its half-width in r and its top's t [M1] and Phi; x solved from ``guess``."""
+    and Omega, its half-width in r and its top's t [M1] and Phi; x = xx + s solved from
+    ``guess`` (``_newton_x``). Omega and Phi are summed on the Legendre values at Newton's
+    last iterate xx: Phi moves by -half (dPhi/dr) s to first order to x (the second order,
+    ~s^2 < 1e-14 times dPhi/dx, is below 1e-10 rad), Omega's relative change ~1e-7 is
+    left out. Saves the series' recurrence at x, a sixth of a plunge-window sample's cost."""
     a1, a2, a3, half, t_top, phi_top = panel
-    xx = _time_to_x(a1, half, t_top, t_s / m1_s, guess, p)
-    om, tail = _series_pair(a3, a2, xx, p)
+    xx, step = _newton_x(a1, half, t_top, t_s / m1_s, guess, p)
+    om, g2, tail = a3[0], a2[0], a2[0] * (1.0 - xx)
+    for m in range(1, a1.size):
+        om += a3[m] * p[m]
+        g2 += a2[m] * p[m]
+        tail += a2[m] * (p[m - 1] - p[m + 1]) * _TAIL[m]
     e1, e2, doppler, f = envelope_node(t_s, om, m1_s, m2_over_d, sky)
-    return xx, e1, e2, 2.0 * (phi_top + half * tail) + doppler, f
+    return xx + step, e1, e2, 2.0 * (phi_top + half * (tail - g2 * step)) + doppler, f
 
 
 @njit(cache=True, error_model="numpy")

@@ -3,8 +3,8 @@ fast ln L, so that a move of ``slices`` slices (about 50 ln L calls) is one comp
 
 dynesty's own move (``dynesty.internal_samplers.RSliceSampler``) evaluates each point through
 five Python layers (its slice step's closure, a unit-cube test, the prior transform, two
-likelihood wrappers, ours): on the 0.2-yr posteriors that cost more than the ~50 us fast ln L
-itself. ``CompiledRSlice`` is the same Markov move, passed to dynesty through its public
+likelihood wrappers, ours): on case2_analytic's posterior (0.2 yr) they cost about as much
+as the fast ln L itself, ~40 us a call each. ``CompiledRSlice`` is the same Markov move, passed to dynesty through its public
 ``InternalSampler`` interface (dynesty still chooses the start, the axes and the scale, and
 tunes the scale from the move's expansions and contractions):
 
@@ -20,6 +20,10 @@ Only the random numbers differ from dynesty's: they come from numba's generator 
 the seed sequence dynesty hands each move, so a run is reproducible. Where dynesty would
 switch to Neal's doubling procedure (a slice stepped out more than 1000 times), the move
 hands the remaining slices to dynesty's own code with doubling, as dynesty does.
+
+The ln L may also be restricted to a support box (the coverage test's ``slices.InsideBox``):
+``in_support`` is ``Box.contains`` compiled, with the inverse of the box's basis in place of
+its linear solve.
 """
 
 import math
@@ -30,6 +34,7 @@ from dynesty.utils import get_random_generator
 from numba import njit
 
 from .likelihood import _fast_lnl
+from .parameters import PARAMETERS, TWO_PI
 
 # dynesty's threshold of expansions in one slice beyond which it switches to doubling
 MAX_EXPAND = 1000
@@ -59,14 +64,63 @@ def outside_limits(theta, index, lower, upper):
     return False
 
 
+def support_args(box):
+    """The support test of a ``sampling.Box`` (``Box.contains``) for ``in_support``: (True,
+    center, inverse of the basis' rows of the whitened parameters, their indices, the direct
+    parameters' indices, lower, upper, indices and lower bounds of the azimuths taken modulo
+    2 pi, and the limits' indices, lows, highs). The inverse replaces ``Box.coordinates_of``'s
+    linear solve: the two differ in round-off, so only for a point within ~1e-16 of a face."""
+    nw = len(box.white)
+    white = np.array(box.white, np.int64)
+    periodic = box.periodic or []
+    return (True, np.ascontiguousarray(box.center, float),
+            np.ascontiguousarray(np.linalg.inv(box.basis[white, :])) if nw else np.zeros((0, 0)),
+            white, np.array(box.direct, np.int64), np.ascontiguousarray(box.lower, float),
+            np.ascontiguousarray(box.upper, float),
+            np.array([box.direct[k - nw] for k in periodic], np.int64),
+            np.array([box.lower[k] for k in periodic], float),
+            np.array([PARAMETERS.index(n) for n, _, _ in box.limits], np.int64),
+            np.array([lo for _, lo, _ in box.limits], float),
+            np.array([hi for _, _, hi in box.limits], float))
+
+
+# no support test: every theta the sampling box gives is in
+NO_SUPPORT = (False, np.zeros(0), np.zeros((0, 0)), np.zeros(0, np.int64), np.zeros(0, np.int64),
+              np.zeros(0), np.zeros(0), np.zeros(0, np.int64), np.zeros(0),
+              np.zeros(0, np.int64), np.zeros(0), np.zeros(0))
+
+
 @njit(cache=True, error_model="numpy")
-def _box_lnl(u, transform, like, counts):
-    """ln L at unit-cube point u: -inf outside the box's limits, else the fast ln L, whose
-    +inf (a failed quadrature) is counted in counts[1] and returned as -inf; every fast ln L
-    call counts in counts[4]."""
+def in_support(theta, support):
+    """``Box.contains`` for a ``support_args`` bundle (always True for ``NO_SUPPORT``)."""
+    active, center, inverse, white, direct, lower, upper, per_i, per_lo, lim_i, lim_lo, \
+        lim_hi = support
+    if not active:
+        return True
+    wrapped = theta.copy()
+    for k in range(per_i.size):
+        wrapped[per_i[k]] = per_lo[k] + (wrapped[per_i[k]] - per_lo[k]) % TWO_PI
+    nw = white.size
+    for r in range(nw):
+        z = 0.0
+        for c in range(nw):
+            z += inverse[r, c] * (wrapped[white[c]] - center[white[c]])
+        if not lower[r] <= z <= upper[r]:
+            return False
+    for k in range(direct.size):
+        if not lower[nw + k] <= wrapped[direct[k]] <= upper[nw + k]:
+            return False
+    return not outside_limits(theta, lim_i, lim_lo, lim_hi)
+
+
+@njit(cache=True, error_model="numpy")
+def _box_lnl(u, transform, like, support, counts):
+    """ln L at unit-cube point u: -inf outside the box's limits or the support, else the
+    fast ln L, whose +inf (a failed quadrature) is counted in counts[1] and returned as -inf;
+    every fast ln L call counts in counts[4]."""
     lo, width, center, basis_t, direct, limit_index, limit_lo, limit_hi = transform
     theta = box_theta(lo + u * width, center, basis_t, direct)
-    if outside_limits(theta, limit_index, limit_lo, limit_hi):
+    if outside_limits(theta, limit_index, limit_lo, limit_hi) or not in_support(theta, support):
         return -np.inf
     counts[4] += 1
     value = _fast_lnl(theta, *like)
@@ -77,7 +131,7 @@ def _box_lnl(u, transform, like, counts):
 
 
 @njit(cache=True, error_model="numpy")
-def _slice(u, direction, periodic, loglstar, transform, like, counts):
+def _slice(u, direction, periodic, loglstar, transform, like, support, counts):
     """One slice from u along ``direction`` (stepping out, then shrinkage). Returns (new u,
     its ln L, expansions, contractions); u is not changed."""
     n = u.size
@@ -102,7 +156,7 @@ def _slice(u, direction, periodic, loglstar, transform, like, counts):
             return -np.inf
         for k in range(periodic.size):
             trial[periodic[k]] = (trial[periodic[k]] + shift[k]) % 1.0
-        return _box_lnl(trial, transform, like, counts)
+        return _box_lnl(trial, transform, like, support, counts)
 
     left, right = -rand0, 1.0 - rand0
     n_expand = n_contract = 0
@@ -131,7 +185,8 @@ DONE, DOUBLING, STUCK = 0, 1, 2
 
 
 @njit(cache=True, error_model="numpy")
-def _move(u, loglstar, axes, scale, slices, max_expand, seed, periodic, transform, like):
+def _move(u, loglstar, axes, scale, slices, max_expand, seed, periodic, transform, like,
+          support):
     """``slices`` slices from u along random directions of ``axes`` x ``scale``. Returns (u,
     ln L, slices done, outcome, counts: [points (dynesty's calls), failed quadratures,
     expansions, contractions, fast ln L calls]): DOUBLING after a slice stepped out more
@@ -148,7 +203,7 @@ def _move(u, loglstar, axes, scale, slices, max_expand, seed, periodic, transfor
         d /= math.sqrt(np.sum(d * d))
         direction = (axes @ d) * scale
         u, value, n_expand, n_contract = _slice(u, direction, periodic, loglstar, transform,
-                                                like, counts)
+                                                like, support, counts)
         counts[2] += n_expand
         counts[3] += n_contract
         if not math.isfinite(value):
@@ -160,7 +215,8 @@ def _move(u, loglstar, axes, scale, slices, max_expand, seed, periodic, transfor
 
 class CompiledRSlice(RSliceSampler):
     """dynesty's 'rslice' move, compiled (module docstring), for a ``sampling.Posterior``
-    whose ln L is a ``likelihood.FastLikelihood``: ``problem`` = that Posterior. The fast ln L's
+    whose ln L is a ``likelihood.FastLikelihood``, bare or restricted to a support box
+    (``slices.InsideBox``): ``problem`` = that Posterior. The fast ln L's
     ``n_calls`` and ``n_failed`` count the move's calls as its own calls would.
     ``max_expand``: the expansions of one slice beyond which the move switches to doubling
     (dynesty's 1000; smaller in the tests, to take that path)."""
@@ -176,6 +232,7 @@ class CompiledRSlice(RSliceSampler):
         if kwargs.get("slice_doubling"):  # dynesty's own move from here on
             return RSliceSampler.sample(args)
         post, slices = kwargs["problem"], int(kwargs["slices"])
+        fast, support = post.compiled_parts
         periodic = kwargs.get("periodic")
         rstate = get_random_generator(args.rseed)
         seed = int(rstate.integers(2**32))
@@ -183,9 +240,9 @@ class CompiledRSlice(RSliceSampler):
             np.array(args.u, float), float(args.loglstar), np.ascontiguousarray(args.axes, float),
             float(args.scale), slices, kwargs["max_expand"], seed,
             np.asarray(periodic if periodic is not None else [], np.int64), post.transform,
-            post.like.args)
-        post.like.n_calls += int(counts[4])
-        post.like.n_failed += int(counts[1])
+            fast.args, support)
+        fast.n_calls += int(counts[4])
+        fast.n_failed += int(counts[1])
         if outcome == STUCK:
             raise RuntimeError(f"rslice: a slice shrank onto its start (u = {u}, ln L* = "
                                f"{args.loglstar})")

@@ -51,11 +51,12 @@ import logging
 import os
 import time
 from dataclasses import dataclass, replace
+from functools import cached_property
 
 import numpy as np
 from .likelihood import FastLikelihood
 from .parameters import PARAMETERS, PERIODIC, TWO_PI, UNITS
-from .rslice import CompiledRSlice, box_theta, outside_limits
+from .rslice import NO_SUPPORT, CompiledRSlice, box_theta, outside_limits
 
 SAMPLER_KEYS = ("nlive", "bound", "sample", "dlogz", "walks", "maxcall")
 
@@ -423,10 +424,20 @@ class Posterior:
     def ndim(self):
         return self.lo.size
 
+    @cached_property
+    def compiled_parts(self):
+        """(FastLikelihood, support bundle) that the compiled slice move evaluates
+        (``rslice``): the ln L itself if it is the fast one, or what its own
+        ``compiled_parts`` gives (``slices.InsideBox``); None for any other ln L."""
+        if type(self.like) is FastLikelihood:
+            return self.like, NO_SUPPORT
+        parts = getattr(self.like, "compiled_parts", None)
+        return parts() if parts is not None else None
+
     @property
     def compiled(self):
-        """True if the whole slice move can run compiled: the ln L is the fast one."""
-        return type(self.like) is FastLikelihood
+        """True if the whole slice move can run compiled."""
+        return self.compiled_parts is not None
 
     def prior_transform(self, u):
         return self.lo + u * self.width

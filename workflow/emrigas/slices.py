@@ -38,7 +38,9 @@ from dataclasses import dataclass, replace
 import numpy as np
 from scipy.interpolate import CubicSpline
 
+from .likelihood import FastLikelihood
 from .parameters import INDEX
+from .rslice import support_args
 from .sampling import (initial_box, marginal_on_grid, sample_with_edge_test, scaled_basis,
                        trapezoid_weights, weights_of)
 
@@ -54,6 +56,13 @@ class InsideBox:
 
     def __call__(self, theta):
         return self.like(theta) if self.box.contains(theta) else -np.inf
+
+    def compiled_parts(self):
+        """(the fast ln L, the box's support bundle) for the compiled slice move, or None if
+        the ln L is not the fast one."""
+        if type(self.like) is not FastLikelihood:
+            return None
+        return self.like, support_args(self.box)
 
 
 @dataclass
