@@ -166,9 +166,9 @@ sampler:
   # seed-to-seed scatter is large: no setting measured (8-50 slices, 300 or 1000 live points;
   # `python benchmarks/sampler.py`, README "Sampler convergence") gives seed-reproducible
   # widths of A and n, so they are uncertain by tens of percent at any of them.
-  # rslice runs compiled (workflow/emrigas/rslice.py: the same move, the whole slice and its
-  # ~50 ln L calls in one compiled call) wherever the ln L is the fast one: 2.2x fewer
-  # seconds per call on case2_analytic (55 against 118 us, README Benchmarks).
+  # rslice runs compiled (workflow/emrigas/rslice.py: the same move, the whole move and its
+  # ~50 ln L calls in one compiled call) wherever the ln L is the fast one: 1.5-1.8x less
+  # time per call on case2_analytic (49-54 against 82-90 us, README Benchmarks).
   nlive: 300
   bound: multi
   sample: rslice

@@ -54,6 +54,7 @@ from dataclasses import dataclass, replace
 from functools import cached_property
 
 import numpy as np
+
 from .likelihood import FastLikelihood
 from .parameters import PARAMETERS, PERIODIC, TWO_PI, UNITS
 from .rslice import NO_SUPPORT, CompiledRSlice, box_theta, outside_limits
@@ -411,7 +412,6 @@ class Posterior:
     def __init__(self, like, box):
         self.like, self.box = like, box
         self.lo, self.width = box.lower, box.upper - box.lower
-        self.nw = len(box.white)
         limits = box.limits
         self.transform = (np.asarray(self.lo, float), np.asarray(self.width, float),
                           np.asarray(box.center, float), np.ascontiguousarray(box.basis.T, float),
