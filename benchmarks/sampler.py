@@ -16,8 +16,9 @@ config's); `--nlive` replaces the config's live points;
 (`results/<case>/posterior_<model>.nc`); `--edge-test` runs instead the workflow's whole
 procedure from the first box (pilot, edge test, its rounds: `sampling.sample_with_edge_test`),
 for every setting once with and once without `sampler.edge.pilot_rescale`. Prints JSON: per run
-calls (per round with --edge-test), wall time and its us per call, ln Z with its error, ln int L dtheta (ln Z plus
-the box's log volume: comparable between boxes), and every parameter's weighted median and sd;
+calls (per round with --edge-test), wall time and its us per call, ln Z with its error, ln int
+L dtheta (ln Z plus the box's log volume: comparable between boxes), and every parameter's
+weighted median and sd;
 against the first run, the calls ratio and every parameter's sd ratio and median shift (in the
 first run's sd); over all runs, the spread (max - min) of ln Z (of ln int L dtheta with
 --edge-test) beside the largest quoted ln Z error. A converged sampler gives spreads within the

@@ -4,9 +4,9 @@ fast ln L, so that a move of ``slices`` slices (about 50 ln L calls) is one comp
 dynesty's own move (``dynesty.internal_samplers.RSliceSampler``) evaluates each point through
 five Python layers (its slice step's closure, a unit-cube test, the prior transform, two
 likelihood wrappers, ours): on case2_analytic's posterior (0.2 yr) they cost about as much
-as the fast ln L itself, ~40 us a call each. ``CompiledRSlice`` is the same Markov move, passed to dynesty through its public
-``InternalSampler`` interface (dynesty still chooses the start, the axes and the scale, and
-tunes the scale from the move's expansions and contractions):
+as the fast ln L itself, 30-40 us a call. ``CompiledRSlice`` is the same Markov move, passed
+to dynesty through its public ``InternalSampler`` interface (dynesty still chooses the start,
+the axes and the scale, and tunes the scale from the move's expansions and contractions):
 
 * each slice: a direction ``axes @ d * scale``, d uniform on the unit sphere, shortened to
   sqrt(ndim)/2 if longer; a random shift of the periodic coordinates' origin; an interval of

@@ -40,7 +40,7 @@ from scipy.interpolate import CubicSpline
 
 from .likelihood import FastLikelihood
 from .parameters import INDEX
-from .rslice import support_args
+from .rslice import in_support, support_args
 from .sampling import (initial_box, marginal_on_grid, sample_with_edge_test, scaled_basis,
                        trapezoid_weights, weights_of)
 
@@ -49,20 +49,24 @@ N = INDEX["n"]
 
 class InsideBox:
     """ln L restricted to a box's support (``sampling.Box.contains``; -inf outside): the
-    coverage test's prior for slices sampled in boxes of their own. Picklable."""
+    coverage test's prior for slices sampled in boxes of their own. The support is tested by
+    ``rslice.in_support`` here and in the compiled slice move alike, so both paths decide
+    the same at a face. Picklable."""
 
     def __init__(self, like, box):
         self.like, self.box = like, box
+        self.support = support_args(box)
 
     def __call__(self, theta):
-        return self.like(theta) if self.box.contains(theta) else -np.inf
+        return self.like(theta) if in_support(np.asarray(theta, float), self.support) \
+            else -np.inf
 
     def compiled_parts(self):
         """(the fast ln L, the box's support bundle) for the compiled slice move, or None if
         the ln L is not the fast one."""
         if type(self.like) is not FastLikelihood:
             return None
-        return self.like, support_args(self.box)
+        return self.like, self.support
 
 
 @dataclass
