@@ -2,6 +2,7 @@
 test config, what each edit of the config or the package reruns, and bad input stopping the
 workflow before any job."""
 
+import json
 import os
 import re
 import shutil
@@ -14,6 +15,7 @@ import xarray as xr
 import yaml
 
 from conftest import ROOT
+from emrigas.numerics import pinned_environment
 
 SNAKEMAKE = [sys.executable, "-m", "snakemake"]
 TEST_CFG = ["--configfile", "config/test.yaml"]
@@ -28,8 +30,8 @@ def _copy_workflow(dest):
     return dest
 
 
-def _run(args, cwd, check=False):
-    env = dict(os.environ, PYTHONUNBUFFERED="1")
+def _run(args, cwd, check=False, env=None):
+    env = dict(os.environ, PYTHONUNBUFFERED="1", **(env or {}))
     res = subprocess.run(SNAKEMAKE + args, cwd=cwd, capture_output=True, text=True, env=env)
     if check:
         assert res.returncode == 0, res.stdout[-3000:] + res.stderr[-3000:]
@@ -124,23 +126,31 @@ def test_rule_graph_edges(tmp_path):
 
 @pytest.fixture(scope="module")
 def test_dag(tmp_path_factory):
-    """The whole DAG of config/test.yaml, run once in a copy of the workflow."""
+    """The whole DAG of config/test.yaml, run once in a copy of the workflow, in an
+    environment that asks OpenBLAS for another kernel than this CPU's (as another CPU's
+    autodetection would): the Snakefile's pins must override it."""
     work = _copy_workflow(tmp_path_factory.mktemp("dag"))
-    _run(["--cores", "2"] + TEST_CFG, work, check=True)
+    _run(["--cores", "2"] + TEST_CFG, work, check=True,
+         env={"OPENBLAS_CORETYPE": "Sandybridge"})
     return work
 
 
 @pytest.mark.slow
 def test_test_config_dag_runs_end_to_end(test_dag):
-    """The whole DAG of config/test.yaml runs; products carry units and provenance, and a
-    complete run has nothing left to do."""
+    """The whole DAG of config/test.yaml runs; products carry units and provenance, their jobs
+    ran with the kernel pins (where this CPU runs the pinned kernel: the environment asked for
+    another), and a complete run has nothing left to do."""
     work = test_dag
+    pinned = bool(pinned_environment())
     for case in ("short_table", "short_powerlaw", "short_type_II"):
         for kind in ("injection", "vacuum"):
             with xr.open_dataset(work / f"results/{case}/{kind}/trajectory.nc") as ds:
                 for name in ds.variables:
                     assert "units" in ds[name].attrs, name
                 assert {"git_commit", "config_json", "library_versions"} <= set(ds.attrs)
+                numerics = json.loads(ds.attrs["numerics"])
+                assert numerics["pinned"] is pinned
+                assert numerics["OPENBLAS_CORETYPE"] == ("Haswell" if pinned else "Sandybridge")
     with xr.open_dataset(work / "results/short_powerlaw/posterior_torque.nc") as ds:
         assert list(ds["parameter_units"].values[:2]) == ["ln(Msun)", "ln(Msun)"]
     with xr.open_dataset(work / "results/short_powerlaw/n_profile.nc") as ds:

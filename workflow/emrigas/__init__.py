@@ -23,6 +23,7 @@ asymmetric binaries in the LISA band" (formulas: ``docs/physics.md``). One modul
 ``config``         validation of the workflow configuration
 ``dag``            what each rule reads of the config and which package code it runs
 ``io``             netCDF writing with units, provenance and finiteness checks
+``numerics``       the BLAS and numpy kernels pinned, so that results do not depend on the CPU
 ``plotting``       the paper's figures from the workflow's netCDF products
 """
 

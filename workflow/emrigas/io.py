@@ -14,6 +14,7 @@ import subprocess
 from pathlib import Path
 
 from . import __version__
+from .numerics import description as numerics_description
 
 
 def git_commit(root=None):
@@ -43,10 +44,12 @@ def library_versions():
 
 
 def provenance(config=None, inputs=None, **extra):
-    """Provenance attributes: code version, commit, libraries, config used and input sources."""
+    """Provenance attributes: code version, commit, libraries, the CPU and kernel pins the
+    job ran with (``numerics``), config used and input sources."""
     # No creation time: the same inputs and code give the same file, bit for bit.
     attrs = {"code": "emrigas", "code_version": __version__, "git_commit": git_commit(),
-             "library_versions": json.dumps(library_versions(), sort_keys=True)}
+             "library_versions": json.dumps(library_versions(), sort_keys=True),
+             "numerics": numerics_description()}
     if config is not None:
         attrs["config_json"] = json.dumps(config, sort_keys=True, default=float)
     if inputs:
