@@ -83,10 +83,11 @@ likelihood:
 # The n-profile check of each torque posterior (docs/physics.md section 13): from the best
 # sample, walk n in steps of `step` along the ridge where ln Omega0, ln dOmega/dt and the
 # torque's share of dr/dt stay fixed, fitting the other 11 parameters (two Powell passes of
-# max_evals), until ln L falls by `drop`; the range where the profile is within `within` of
-# its maximum goes to results/checks/n_profile.csv. exact_points of the walk are checked
-# with the exact FFT ln L; its largest error e narrows `within` to within - 2e for the verdict
-# (no verdict if that is <= 0). A posterior is flagged when that range reaches a full 90%
+# max_evals), until ln L falls by `drop`, then fitting again from its neighbours' chord any
+# point 0.1 below it (a fit that stopped short); the range where the profile is within
+# `within` of its maximum goes to results/checks/n_profile.csv. exact_points of the walk are
+# checked with the exact FFT ln L; its largest error e narrows `within` to within - 2e for the
+# verdict (no verdict if that is <= 0). A posterior is flagged when that range reaches a full 90%
 # width beyond the sampler's 90% interval of n (a Gaussian posterior would have a profile 12
 # below its maximum there), or when a point of it lies outside the posterior's last box (the
 # box cuts a ridge the likelihood allows); its A and n claims are then not judged, nor, for a

@@ -4,8 +4,8 @@ and the profile walk against likelihoods whose profile is known in closed form."
 import numpy as np
 import pytest
 
-from emrigas.ridge import (RidgeCoordinates, curvature_scale, describe_cut, profile_n,
-                          profile_verdict)
+from emrigas.ridge import (RidgeCoordinates, curvature_scale, describe_cut, mend_dips,
+                          profile_n, profile_verdict)
 from emrigas.torques import TorqueModel
 from emrigas.trajectory import drdt, integrate_inspiral
 
@@ -135,6 +135,60 @@ def test_profile_follows_a_curved_stiff_ridge():
     np.testing.assert_allclose(ridge["profile"], -(ridge["n"] - 4.0) ** 2 / 4.5, atol=1e-3)
     assert ridge["stops"] == {"upper": "range", "lower": "range"}
     assert ridge["n"].min() == pytest.approx(0.0) and ridge["n"].max() == pytest.approx(10.0)
+
+
+def _sloped_ridge(n):
+    """The maximiser at n of ``_trapped``'s ridge: the other coordinates move with n."""
+    t = np.zeros(12)
+    t[:11] = 0.5 * (n - 4.0) * np.linspace(-1.0, 1.0, 11)
+    t[11] = n
+    return t
+
+
+TRAP = _sloped_ridge(4.0) + np.concatenate([np.full(11, 0.3), [0.0]])
+
+
+def _trapped(t):
+    """A Gaussian ridge along ``_sloped_ridge`` (profile -(n - 4)^2 / 2) and, at n = 4 off
+    it, a narrow local maximum 3 below the ridge's top, where an optimiser started there
+    stays."""
+    ridge = -0.5 * (np.sum(((t - _sloped_ridge(t[11]))[:11] / 0.05) ** 2) + (t[11] - 4.0) ** 2)
+    trap = -3.0 - 0.5 * np.sum(((t - TRAP) / 0.01) ** 2)
+    return max(ridge, trap)
+
+
+def test_a_dip_left_by_a_fit_stuck_off_the_ridge_is_fitted_again_from_the_chord():
+    """The walk's point at n = 4 stopped in ``_trapped``'s local maximum, 3 below the ridge:
+    refitted from the chord between its neighbours' maximisers (at n = 3 and 6) it reaches
+    the ridge, at its own n. Fails if dips are not looked for or if the refit starts from
+    the stuck point (it stays there)."""
+    points = [(_sloped_ridge(n), _trapped(_sloped_ridge(n))) for n in (3.0, 6.0)]
+    points.insert(1, (TRAP.copy(), _trapped(TRAP)))
+    assert points[1][1] == pytest.approx(-3.0)
+    out = mend_dips(_trapped, Identity(), points, np.eye(11) * 0.05, 0.0, max_evals=4000)
+    assert [p[11] for p, _ in out] == [3.0, 4.0, 6.0]
+    assert out[1][1] == pytest.approx(0.0, abs=1e-4)
+    np.testing.assert_allclose(out[1][0], _sloped_ridge(4.0), atol=1e-3)
+    assert out[0][1] == points[0][1] and out[2][1] == points[2][1]
+
+
+def test_a_real_dip_of_the_profile_stays():
+    """A profile with a real dip (2 below its neighbours' chord at n = 4, maximisers exact):
+    no refit finds more, so the points come back as they were. A mend that smoothed the
+    values, or moved a maximiser for no gain, fails."""
+
+    def lnl(t):
+        return -0.5 * np.sum(t[:11] ** 2) - 2.0 * np.exp(-(t[11] - 4.0) ** 2 / 0.1)
+
+    points = []
+    for n in (3.0, 4.0, 5.0):
+        t = np.zeros(12)
+        t[11] = n
+        points.append((t, lnl(t)))
+    out = mend_dips(lnl, Identity(), points, np.eye(11), 0.0, max_evals=4000)
+    assert [v for _, v in out] == [v for _, v in points]
+    for (p, _), (q, _) in zip(out, points):
+        np.testing.assert_array_equal(p, q)
 
 
 N_WALK = [1.0, 2.0, 3.0, 4.0, 5.0]

@@ -187,9 +187,40 @@ def profile_n(lnl, coords, start, scale, n_range, step=0.5, drop=8.0, jump=3.0,
             if v < top - drop:
                 stops[side] = "drop"
     points.sort(key=lambda x: x[0][N])
+    points = mend_dips(lnl, coords, points, scale, reference, max_evals)
     return {"n": np.array([p[N] for p, _ in points]),
             "profile": np.array([v for _, v in points]),
             "theta": np.array([coords.theta(p) for p, _ in points]), "stops": stops}
+
+
+def mend_dips(lnl, coords, points, scale, reference, max_evals=20000, tol=0.1, passes=3):
+    """The walk's points (phi, ln L), sorted in n, with each interior point that lies more
+    than ``tol`` below the straight line between its neighbours' values fitted again
+    (``powell_fit``) from the chord between the neighbours' maximisers in phi, taken at its
+    n: the walk's own start at that n was an extrapolation, from which the fit can stop short
+    of the ridge (case2_analytic's profile fell 0.9 at n = 4.1 between points 0.0 and 0.03
+    below the maximum). The new fit replaces the point only where its ln L is higher: the
+    profile is a maximum, so that only tightens its lower bound, and a real dip stays. Up to
+    ``passes`` sweeps, since a mended point can show its neighbour's dip."""
+    points = list(points)
+    for _ in range(passes):
+        mended = False
+        for i in range(1, len(points) - 1):
+            (p0, v0), (p, v), (p1, v1) = points[i - 1], points[i], points[i + 1]
+            u = (p[N] - p0[N]) / (p1[N] - p0[N])
+            if v >= (1 - u) * v0 + u * v1 - tol:
+                continue
+            guess = p0 + u * (p1 - p0)
+            guess[N] = p[N]
+            t = coords.theta(guess)
+            if t is None or not np.isfinite(lnl(t)):
+                continue
+            q, w = powell_fit(lnl, coords, guess, scale, reference, max_evals)
+            if w > v:
+                points[i], mended = (q, w), True
+        if not mended:
+            break
+    return points
 
 
 def profile_verdict(n, profile, outside, q05, q95, within, fast_err):
