@@ -277,6 +277,8 @@ def n_profile_figure(profiles, names, surrogate=()):
         ax.set_title(f"{name}: {flag}" + (" (SURROGATE torque)" if name in surrogate else ""),
                      fontsize=8, color="darkred" if name in surrogate else "k")
     axes[0, 0].set_ylabel("ln L - ln L(best sample)")
-    axes[0, 0].legend(fontsize=6, loc="lower left")
-    fig.tight_layout()
+    # below the panels: inside one it hid a walk's lowest points
+    fig.legend(*axes[0, 0].get_legend_handles_labels(), loc="lower center", ncol=4,
+               fontsize=7, frameon=False)
+    fig.tight_layout(rect=(0, 0.07, 1, 1))
     return fig
