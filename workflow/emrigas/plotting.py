@@ -161,14 +161,17 @@ def corner_figure(posteriors, names, parameters=INTRINSIC, title=""):
             label.set_rotation(0)
     handles = [plt.Line2D([], [], color=colors[k], label=n) for k, n in enumerate(names)]
     handles.append(plt.Line2D([], [], color="k", label="injection (expected A, n)"))
-    fig.legend(handles=handles, loc="upper right", fontsize=9, title="90% intervals in titles",
-               title_fontsize=8)
     if title:
         warn = any(w in title for w in ("SURROGATE", "UNCONTAINED", "BOX CUTS"))
         fig.suptitle(title, fontsize=10, color="darkred" if warn else "k")
     # each title line beyond two takes the height of one from the panels, so that the
     # warnings clear the top panel's interval text
-    fig.subplots_adjust(bottom=0.12, left=0.12, top=0.9 - 0.013 * max(title.count("\n") - 1, 0))
+    top = 0.9 - 0.013 * max(title.count("\n") - 1, 0)
+    fig.subplots_adjust(bottom=0.12, left=0.12, top=top)
+    # in the empty upper triangle of the panels, below the title (above, it covered the end
+    # of a long warning line)
+    fig.legend(handles=handles, loc="upper right", bbox_to_anchor=(0.97, top), fontsize=9,
+               title="90% intervals in titles", title_fontsize=8)
     return fig
 
 
