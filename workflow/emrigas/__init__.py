@@ -14,17 +14,24 @@ asymmetric binaries in the LISA band" (formulas: ``docs/physics.md``). One modul
 ``waveform``       the AAK waveform and the long-wavelength LISA response
 ``noise``          LISA noise curves and the Galactic confusion
 ``inner_products`` noise-weighted inner products and SNRs, exact (FFT) and envelope
+``heterodyne``     noisy data: noise realisations and the fast ln L's noise term
 ``injection``      the injection: its channels, calibrated distance and interpolable data
 ``parameters``     the 12 template parameters and the template's domain
 ``likelihood``     the fast and exact ln L and the factory that builds a case's likelihood
 ``fisher``         Fisher matrices in a whitened basis and each model's best fit
 ``sampling``       dynesty in whitened prior boxes with the edge test, checkpoints
+``rslice``         dynesty's rslice move compiled with the box transform and the fast ln L
+``slices``         the torque model's posterior in slices of fixed n
+``ridge``          the n-profile check along the degeneracy ridge
+``coverage``       the P-P test's injections, quantiles and KS tests
 ``disk``           disk models (Eqs. 10-13) derived from the disk equations, and the inversion
+``claims``         the verdicts on the paper's claims
 ``config``         validation of the workflow configuration
 ``dag``            what each rule reads of the config and which package code it runs
 ``io``             netCDF writing with units, provenance and finiteness checks
 ``numerics``       the BLAS and numpy kernels pinned, so that results do not depend on the CPU
 ``plotting``       the paper's figures from the workflow's netCDF products
+``__main__``       the command line (``python -m emrigas``)
 """
 
 import hashlib
