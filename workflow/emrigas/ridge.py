@@ -145,7 +145,8 @@ def profile_n(lnl, coords, start, scale, n_range, step=0.5, drop=8.0, jump=3.0,
     start is the identity. Each step starts from the straight-line extrapolation of the last
     two points (the ridge is nearly straight in phi); a step after which the profile falls by
     more than ``jump`` is retried at half the length (three times at most): the fit more
-    likely lost the ridge than the ridge ended.
+    likely lost the ridge than the ridge ended. After the walk, points that dip below their
+    neighbours' chord are fitted again from it (``mend_dips``).
 
     Returns a dict over the points, sorted in n: ``n``, ``profile`` (ln L), ``theta``
     (k x 12) and ``stops``: why each side ended ('range': at the end of n_range, 'drop': the
