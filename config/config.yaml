@@ -87,9 +87,9 @@ likelihood:
 # point 0.1 below it (a fit that stopped short); the range where the profile is within
 # `within` of its maximum goes to results/checks/n_profile.csv. exact_points of the walk are
 # checked with the exact FFT ln L; its largest error e narrows `within` to within - 2e for the
-# verdict (no verdict if that is <= 0). A posterior is flagged when that range reaches a full 90%
-# width beyond the sampler's 90% interval of n (a Gaussian posterior would have a profile 12
-# below its maximum there), or when a point of it lies outside the posterior's last box (the
+# verdict (no verdict if that is <= 0). A posterior is flagged when that range reaches a full
+# 90% width beyond the sampler's 90% interval of n (a Gaussian posterior would have a profile
+# 12 below its maximum there), or when a point of it lies outside the posterior's last box (the
 # box cuts a ridge the likelihood allows); its A and n claims are then not judged, nor, for a
 # cut box, its vacuum parameters.
 profile:
