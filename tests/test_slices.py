@@ -259,3 +259,30 @@ def test_a_weak_slice_is_sampled_in_the_prior_cross_section(tmp_path):
     want = ln_i(1.5) + len(OTHERS) * np.log(norm.cdf(3.0) - norm.cdf(-3.0))
     assert s.status == "sampled" and abs(s.ln_int_l - want) < 3 * s.error + 0.05
     assert all(support.contains(t) for t in s.theta)
+
+
+def test_a_slice_whose_box_lies_mostly_outside_the_support_is_sampled_in_its_cross_section(
+        tmp_path):
+    """A support (direct coordinates, the coverage test's kind) 1e-6 widths thin in theta_0
+    about the ridge at n = 1.5 and +-60 widths in the other ten: larger in volume than the
+    fit's box (+-8 widths), so the volume rule keeps the box, but only ~1e-7 of the box, and
+    less of the pilot's 3x wider one, lies inside it (coverage injection 4's slice at n = 5
+    had none of dynesty's 60000 starting draws inside and stopped the injection). The slice
+    is sampled in the support's cross-section, and ln I is the analytic integral of L over it.
+    Fails if the share of the first run's box inside the support is not tested: dynesty
+    then raises, as it did in that injection."""
+    fit = exact_fit(1.5, [])
+    c, w = centre(1.5), widths(1.5)
+    half = np.full(len(OTHERS), 60.0)
+    half[0] = 1e-6
+    spec = {PARAMETERS[i]: [float(ci - h * wi), float(ci + h * wi)]
+            for i, ci, wi, h in zip(OTHERS, c, w, half)}
+    spec["n"] = [1.0, 2.0]
+    support = initial_box(fit.theta, np.zeros((len(PARAMETERS), 0)), [], spec, {})
+    edge = dict(EDGE, pilot_nlive=60, pilot_widen=3.0, pilot_rescale=True)
+    slices = sample_slices(lnl, exact_fit, [1.5], fit.theta, {"default_width_sigma": 8.0},
+                           LIMITS, SETTINGS, edge, tmp_path, {"test": "thin"}, support=support)
+    s, = slices
+    want = ln_i(1.5) + np.sum(np.log(norm.cdf(half) - norm.cdf(-half)))
+    assert s.status == "sampled" and abs(s.ln_int_l - want) < 3 * s.error + 0.05
+    assert all(support.contains(t) for t in s.theta)

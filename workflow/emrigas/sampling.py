@@ -599,6 +599,15 @@ def pilot_scales(z, weights, min_ess_per_dim=5.0):
     return np.sqrt(weights @ (z - weights @ z) ** 2)
 
 
+def pilot_box(box, edge, limits, center):
+    """The box the pilot samples: ``box`` with every soft bound ``edge["pilot_widen"]`` times
+    further from the best fit (``widen``)."""
+    soft = [(name, side, 0.0) for k, name in enumerate(box.coordinates)
+            for side, hard in (("lower", box.hard_lower[k]), ("upper", box.hard_upper[k]))
+            if not hard]
+    return widen(box, soft, edge["pilot_widen"], limits, center)
+
+
 def _pilot(like, box, center, settings, edge, limits, checkpoint_dir, identity, seed,
            checkpoint_every, log, rounds):
     """Round 0: a run with ``pilot_nlive`` live points in the box with every soft bound
@@ -610,10 +619,7 @@ def _pilot(like, box, center, settings, edge, limits, checkpoint_dir, identity, 
     widths (``pilot_scales``; module docstring) and their bounds set in the new ones."""
     from dynesty.utils import get_neff_from_logwt, quantile
 
-    soft = [(name, side, 0.0) for k, name in enumerate(box.coordinates)
-            for side, hard in (("lower", box.hard_lower[k]), ("upper", box.hard_upper[k]))
-            if not hard]
-    wide = widen(box, soft, edge["pilot_widen"], limits, center)
+    wide = pilot_box(box, edge, limits, center)
     pset = dict(settings, nlive=edge["pilot_nlive"])
     run_id = digest({"identity": identity, "settings": {s: pset[s] for s in SAMPLER_KEYS
                                                         if s in pset},

@@ -41,10 +41,16 @@ from scipy.interpolate import CubicSpline
 from .likelihood import FastLikelihood
 from .parameters import INDEX
 from .rslice import in_support, support_args
-from .sampling import (initial_box, marginal_on_grid, sample_with_edge_test, scaled_basis,
-                       trapezoid_weights, weights_of)
+from .sampling import (initial_box, marginal_on_grid, pilot_box, sample_with_edge_test,
+                       scaled_basis, trapezoid_weights, weights_of)
 
 N = INDEX["n"]
+# Below this share of its first run's box inside the support a slice is sampled in the
+# support's cross-section instead. dynesty starts a run from uniform draws of its box (at
+# most 1000 x nlive of them) and needs min(nlive - 20, 100) inside: coverage injection 4 had
+# a slice whose pilot box held too few (1.4 million calls for its pilot), and at the next node
+# none, which stopped the injection.
+MIN_SUPPORT_SHARE = 0.01
 
 
 class InsideBox:
@@ -183,7 +189,9 @@ def sample_slices(lnl, fit_at, nodes, start, priors, limits, settings, edge, che
     support's cross-section at n (``cross_section``) is the smaller box, the slice is sampled
     in it instead (a weak signal, whose fit's box is wider than the prior), and so is the
     start's own slice when its fit's box misses the support (a weak signal's fit can leave
-    the prior; the start, inside it, shows the slice is not empty).
+    the prior; the start, inside it, shows the slice is not empty), and a slice of which less
+    than ``MIN_SUPPORT_SHARE`` of the first run's box (the pilot's, widened) lies inside the
+    support (a fit near the support's faces, whose box reaches far beyond them).
 
     Where the ridge leaves the support, I(n) falls from its full value to 0 within a few of
     its cross-section's widths (over a short signal a small fraction of a node spacing), and
@@ -225,6 +233,13 @@ def sample_slices(lnl, fit_at, nodes, start, priors, limits, settings, edge, che
                  or support_fraction(box, support, rng) > 0.0)
         if not meets and cross is not None and n == start[N] and support.contains(start):
             return fit, cross, True  # the start's slice is not empty, wherever its fit went
+        if meets and cross is not None:
+            first = pilot_box(box, edge, limits, fit.theta) if edge.get("pilot_nlive") else box
+            share = support_fraction(first, support, rng)
+            if share < MIN_SUPPORT_SHARE:
+                log.info("slice n = %.4g: %.2g of its first run's box lies inside the prior's "
+                         "support; sampled in the support's cross-section at n", n, share)
+                return fit, cross, True
         return fit, box, meets
 
     def settle(n, k, probed=None):
