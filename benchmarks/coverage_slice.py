@@ -1,6 +1,6 @@
 """One coverage injection's slice at its true n, sampled again under other sampler settings:
 does its ln I or the truth's quantiles depend on the slice box's width, the live points or
-the slices per move (README, "The coverage (P-P) test")?
+the slices per move (docs/history.md, the coverage test's tables)?
 
 The injection is rebuilt from the workflow's own files: `results/coverage/injections/<i>.nc`
 (its truth and noise seed) and the coverage case's fit, trajectory and distance. The rebuild

@@ -81,17 +81,17 @@ likelihood:
   seed: 1
 
 # The n-profile check of each torque posterior (docs/physics.md section 13): from the best
-# sample, walk n in steps of `step` along the ridge where ln Omega0, ln dOmega/dt and the
-# torque's share of dr/dt stay fixed, fitting the other 11 parameters (two Powell passes of
-# max_evals), until ln L falls by `drop`, then fitting again from its neighbours' chord any
-# point 0.1 below it (a fit that stopped short); the range where the profile is within
-# `within` of its maximum goes to results/checks/n_profile.csv. exact_points of the walk are
-# checked with the exact FFT ln L; its largest error e narrows `within` to within - 2e for the
-# verdict (no verdict if that is <= 0). A posterior is flagged when that range reaches a full
-# 90% width beyond the sampler's 90% interval of n (a Gaussian posterior would have a profile
-# 12 below its maximum there), or when a point of it lies outside the posterior's last box (the
-# box cuts a ridge the likelihood allows); its A and n claims are then not judged, nor, for a
-# cut box, its vacuum parameters.
+# sample, walk n in steps of `step`, fitting the other 11 parameters at each n (two Powell
+# passes of max_evals) in coordinates where the ridge is nearly flat (ln Omega0, ln dOmega/dt
+# and the torque's share of dr/dt in place of r0, ln M2 and A), until ln L falls by `drop`, then
+# fitting again from its neighbours' chord any point 0.1 below it (a fit that stopped short);
+# the range where the profile is within `within` of its maximum goes to
+# results/checks/n_profile.csv. exact_points of the walk are checked with the exact FFT ln L;
+# its largest error e narrows `within` to within - 2e for the verdict (no verdict if that is <=
+# 0). A posterior is flagged when that range reaches a full 90% width beyond the sampler's 90%
+# interval of n (a Gaussian posterior would have a profile 12 below its maximum there), or when
+# a point of it lies outside the posterior's last box (the box cuts a ridge the likelihood
+# allows); its A and n claims are then not judged, nor, for a cut box, its vacuum parameters.
 profile:
   step: 1.0
   drop: 8.0
@@ -141,10 +141,10 @@ noise:
 # (emrigas.slices), with nlive live points per slice. With no posterior to refine them for, each
 # injection's heterodyne keeps n_bins bins (noise.order 4: 129 points; case 2 <n|h> within
 # 0.0015 of the exact FFT after the correction). nlive: injection 2's slice at its true n
-# (2026-12-20, README "Noisy data ...") gave ln I 1.3 above the converged value (3-6 quoted
-# errors) at 100 live points with 8 or 25 slices per move, and at 300 with 8. It agreed
-# within 0.3 at 600 with 8 (two seeds; ~600k calls, 4.4x those at 100) and at 200 or 300 with
-# 25 (0.7-1.0 M calls). I(n) weights the nodes, so a bias that differs between them skews n.
+# (2026-12-20, docs/history.md, the coverage test) gave ln I 1.3 above the converged value (3-6
+# quoted errors) at 100 live points with 8 or 25 slices per move, and at 300 with 8. It agreed
+# within 0.3 at 600 with 8 (two seeds; ~600k calls, 4.4x those at 100) and at 200 or 300 with 25
+# (0.7-1.0 M calls). I(n) weights the nodes, so a bias that differs between them skews n.
 coverage:
   case: case2_analytic
   n_injections: 100
@@ -212,8 +212,8 @@ sampler:
   # true n, whose truth, 5.4 below the fit, lay on a ridge that left the box through its
   # faces (2026-12-20). The face search starts from the fit and from the samples nearest
   # each face, put on it: from the best sample within the band it missed that crossing, from
-  # those it flags the slice (README). In the default run of 2026-12-21 it widened five
-  # posteriors' boxes.
+  # those it flags the slice (docs/history.md). In the default run of 2026-12-21 it widened
+  # five posteriors' boxes.
   edge: {share: 0.01, peak_share: 0.02, band: 0.02, widen: 3.0, max_rounds: 4, pilot_nlive: 60,
          pilot_widen: 3.0, pilot_rescale: true, face_tail: 1.0e-3}
   # The uniform A, n prior that ln B(torque : vacuum) is quoted for (the boxes sampled are
