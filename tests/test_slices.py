@@ -269,8 +269,8 @@ def test_a_slice_whose_box_lies_mostly_outside_the_support_is_sampled_in_its_cro
     less of the pilot's 3x wider one, lies inside it (coverage injection 4's slice at n = 5
     had none of dynesty's 60000 starting draws inside and stopped the injection). The slice
     is sampled in the support's cross-section, and ln I is the analytic integral of L over it.
-    Fails if the share of the first run's box inside the support is not tested: dynesty
-    then raises, as it did in that injection."""
+    Fails if the shares of the pilot's box and the slice's box inside the support are not
+    tested: dynesty then raises, as it did in that injection."""
     fit = exact_fit(1.5, [])
     c, w = centre(1.5), widths(1.5)
     half = np.full(len(OTHERS), 60.0)
@@ -286,3 +286,58 @@ def test_a_slice_whose_box_lies_mostly_outside_the_support_is_sampled_in_its_cro
     want = ln_i(1.5) + np.sum(np.log(norm.cdf(half) - norm.cdf(-half)))
     assert s.status == "sampled" and abs(s.ln_int_l - want) < 3 * s.error + 0.05
     assert all(support.contains(t) for t in s.theta)
+
+
+class Gaussian:
+    """ln L = -(theta' - c)^T P (theta' - c) / 2 over the parameters other than n (picklable,
+    as the sampler's checkpoints need)."""
+
+    def __init__(self, c, prec):
+        self.c, self.prec = c, prec
+
+    def __call__(self, theta):
+        x = theta[OTHERS] - self.c
+        return float(-0.5 * x @ self.prec @ x)
+
+
+def test_a_slice_cut_through_its_centre_by_the_support_integrates_the_orthant(tmp_path):
+    """A Gaussian L over the eleven parameters with correlations (a random rotation, widths
+    over three decades) and a support whose faces pass through its centre in theta_0 and
+    theta_1 (+-60 marginal widths in the rest): the integral over the support is the
+    untruncated one times the bivariate orthant probability 1/4 + arcsin(rho) / (2 pi)
+    (here 0.099). Sampled in the fit's box, pilot included, about a quarter of which lies
+    inside the support, ln I is within 3 of its error of that. Fails if the support is not
+    applied to ln L (ln I is then the untruncated integral, 2.3 too high) or if the box's share
+    outside it is not taken out of ln I."""
+    rng = np.random.default_rng(5)
+    d = len(OTHERS)
+    rot, _ = np.linalg.qr(rng.standard_normal((d, d)))
+    chol = rot * (1e-3 * np.logspace(-3, 0, d))  # theta' = c + chol u, u ~ N(0, I)
+    cov = chol @ chol.T
+    marg, c = np.sqrt(np.diag(cov)), np.full(d, 0.5)
+    gauss = Gaussian(c, np.linalg.inv(cov))
+    rho = cov[0, 1] / (marg[0] * marg[1])
+
+    def fit_at(n, starts):
+        theta = np.zeros(len(PARAMETERS))
+        theta[OTHERS], theta[N] = c, n
+        basis = np.zeros((len(PARAMETERS), d))
+        basis[OTHERS] = chol
+        return SliceFit(theta, 0.0, OTHERS, basis)
+
+    spec = {PARAMETERS[i]: [float(ci - 60 * m), float(ci + 60 * m)]
+            for i, ci, m in zip(OTHERS, c, marg)}
+    for k in (0, 1):
+        spec[PARAMETERS[OTHERS[k]]][0] = float(c[k])
+    spec["n"] = [1.0, 2.0]
+    fit = fit_at(1.5, [])
+    support = initial_box(fit.theta, np.zeros((len(PARAMETERS), 0)), [], spec, {})
+    edge = dict(EDGE, pilot_nlive=60, pilot_widen=3.0, pilot_rescale=True)
+    s, = sample_slices(gauss, fit_at, [1.5], fit.theta, {"default_width_sigma": 8.0}, LIMITS,
+                       dict(SETTINGS, nlive=300), edge, tmp_path, {"test": "orthant"},
+                       support=support)
+    want = (0.5 * d * np.log(2 * np.pi) + np.sum(np.log(1e-3 * np.logspace(-3, 0, d)))
+            + np.log(0.25 + np.arcsin(rho) / (2 * np.pi)))
+    assert 0.05 < 0.25 + np.arcsin(rho) / (2 * np.pi) < 0.2  # the cut matters
+    assert s.status == "sampled" and abs(s.ln_int_l - want) < 3 * s.error + 0.05
+    assert all(support.contains(t) for t, w in zip(s.theta, s.weights) if w > 0)

@@ -45,12 +45,17 @@ from .sampling import (initial_box, marginal_on_grid, pilot_box, sample_with_edg
                        scaled_basis, trapezoid_weights, weights_of)
 
 N = INDEX["n"]
-# Below this share of its first run's box inside the support a slice is sampled in the
-# support's cross-section instead. dynesty starts a run from uniform draws of its box (at
-# most 1000 x nlive of them) and needs min(nlive - 20, 100) inside: coverage injection 4 had
-# a slice whose pilot box held too few (1.4 million calls for its pilot), and at the next node
-# none, which stopped the injection.
-MIN_SUPPORT_SHARE = 0.01
+# dynesty starts a run from uniform draws of its box (at most 1000 x nlive of them) and needs
+# min(nlive - 20, 100) inside the support: coverage injection 4 (2026-12-24) had a slice whose
+# pilot box held about 6e-4 of its volume there (1.4 million calls for the pilot) and, at the
+# next node, one that held none, which stopped the injection. Below MIN_SUPPORT_SHARE (of
+# SHARE_DRAWS test points) a slice's pilot is left out, and if its own box holds no more, the
+# slice is sampled in the support's cross-section. The Fisher box is kept wherever it can start:
+# on a correlated Gaussian cut through its centre by the support (an orthant probability of
+# 0.10) it gave ln I within its errors for two seeds, the cross-section 0.5 and 1.2 too high
+# (errors 0.45) at three times the calls.
+MIN_SUPPORT_SHARE = 1e-3
+SHARE_DRAWS = 20000
 
 
 class InsideBox:
@@ -189,9 +194,11 @@ def sample_slices(lnl, fit_at, nodes, start, priors, limits, settings, edge, che
     support's cross-section at n (``cross_section``) is the smaller box, the slice is sampled
     in it instead (a weak signal, whose fit's box is wider than the prior), and so is the
     start's own slice when its fit's box misses the support (a weak signal's fit can leave
-    the prior; the start, inside it, shows the slice is not empty), and a slice of which less
-    than ``MIN_SUPPORT_SHARE`` of the first run's box (the pilot's, widened) lies inside the
-    support (a fit near the support's faces, whose box reaches far beyond them).
+    the prior; the start, inside it, shows the slice is not empty). A slice whose fit lies
+    near the support's faces, with its box reaching far beyond them, runs no pilot where less
+    than ``MIN_SUPPORT_SHARE`` of the pilot's widened box lies inside the support, and is
+    sampled in the cross-section where less than that of its own box does (dynesty could not
+    start there).
 
     Where the ridge leaves the support, I(n) falls from its full value to 0 within a few of
     its cross-section's widths (over a short signal a small fraction of a node spacing), and
@@ -212,7 +219,8 @@ def sample_slices(lnl, fit_at, nodes, start, priors, limits, settings, edge, che
     fitted = []  # (n, theta) of every fit made: the next fit starts from the nearest
 
     def probe(n):
-        """(fit, box, whether the box meets the support) at n; raises SliceFitError."""
+        """(fit, box, whether the box meets the support, whether to run the pilot) at n;
+        raises SliceFitError."""
         starts = [("the start", start)]
         if fitted:
             near_n, near_theta = min(fitted, key=lambda f: abs(f[0] - n))
@@ -225,27 +233,35 @@ def sample_slices(lnl, fit_at, nodes, start, priors, limits, settings, edge, che
         fit = fit_at(n, moved)
         fitted.append((n, fit.theta))
         box = initial_box(fit.theta, fit.basis, fit.free, priors, limits, {N: n})
+        pilot = bool(edge.get("pilot_nlive"))
         cross = cross_section(support, n) if support is not None else None
         if cross is not None and cross.log_volume < box.log_volume:
-            return fit, cross, True  # a weak signal: the prior's own cross-section is smaller
+            return fit, cross, True, pilot  # a weak signal: the prior's cross-section is smaller
         # a box far wider than the support can have no test point inside while its fit is
         meets = (support is None or support.contains(fit.theta)
                  or support_fraction(box, support, rng) > 0.0)
         if not meets and cross is not None and n == start[N] and support.contains(start):
-            return fit, cross, True  # the start's slice is not empty, wherever its fit went
+            return fit, cross, True, pilot  # the start's slice is not empty, wherever its fit went
         if meets and cross is not None:
-            first = pilot_box(box, edge, limits, fit.theta) if edge.get("pilot_nlive") else box
-            share = support_fraction(first, support, rng)
-            if share < MIN_SUPPORT_SHARE:
-                log.info("slice n = %.4g: %.2g of its first run's box lies inside the prior's "
-                         "support; sampled in the support's cross-section at n", n, share)
-                return fit, cross, True
-        return fit, box, meets
+            if pilot:
+                share = support_fraction(pilot_box(box, edge, limits, fit.theta), support, rng,
+                                         SHARE_DRAWS)
+                pilot = share >= MIN_SUPPORT_SHARE
+                if not pilot:
+                    log.info("slice n = %.4g: %.2g of its pilot's box lies inside the prior's "
+                             "support; no pilot", n, share)
+            if not pilot:
+                share = support_fraction(box, support, rng, SHARE_DRAWS)
+                if share < MIN_SUPPORT_SHARE:
+                    log.info("slice n = %.4g: %.2g of its box lies inside the prior's support; "
+                             "sampled in the support's cross-section at n", n, share)
+                    return fit, cross, True, False  # hard bounds only: a pilot moves none
+        return fit, box, meets, pilot
 
     def settle(n, k, probed=None):
         """The Slice at n, sampled with node index k (its seed and checkpoint directory)."""
         try:
-            fit, box, inside = probed or probe(n)
+            fit, box, inside, pilot = probed or probe(n)
         except SliceFitError as err:
             log.warning("slice n = %.4g: %s; left out", n, err)
             return Slice(n, "fit failed", message=str(err))
@@ -253,7 +269,7 @@ def sample_slices(lnl, fit_at, nodes, start, priors, limits, settings, edge, che
             log.info("slice n = %.4g: its box lies outside the prior's support; I = 0", n)
             return Slice(n, "outside the support", profile_lnl=fit.lnl, theta_fit=fit.theta)
         res, run_box, rounds = sample_with_edge_test(
-            like, box, fit.theta, settings, edge, limits,
+            like, box, fit.theta, settings, edge if pilot else dict(edge, pilot_nlive=0), limits,
             os.path.join(checkpoint_dir, f"node{k}"), dict(identity, n=n), seed=seed * 1009 + k,
             checkpoint_every=1e9, log=log)
         at = np.array(start, float)
