@@ -12,8 +12,8 @@ from scipy.stats import norm
 
 from emrigas.parameters import INDEX, PARAMETERS
 from emrigas.sampling import initial_box, marginal_on_grid, trapezoid_weights
-from emrigas.slices import (GRID, Slice, SliceFit, SliceFitError, cdf_on_grid, combine,
-                            node_order, sample_slices)
+from emrigas.slices import (GRID, Slice, SliceFit, SliceFitError, can_start, cdf_on_grid,
+                            combine, node_order, sample_slices)
 
 N = INDEX["n"]
 OTHERS = [i for i in range(len(PARAMETERS)) if i != N]
@@ -341,3 +341,14 @@ def test_a_slice_cut_through_its_centre_by_the_support_integrates_the_orthant(tm
     assert 0.05 < 0.25 + np.arcsin(rho) / (2 * np.pi) < 0.2  # the cut matters
     assert s.status == "sampled" and abs(s.ln_int_l - want) < 3 * s.error + 0.05
     assert all(support.contains(t) for t, w in zip(s.theta, s.weights) if w > 0)
+
+
+def test_dynesty_can_start_where_its_first_draws_find_enough_points_in_the_support():
+    """dynesty draws at most 1000 x nlive points and needs min(nlive - 20, 100) (at least
+    ndim + 1) inside: with 6e-4 of the box inside, 60 live points find about 36 of the 40
+    they need (coverage injection 4's pilot), 600 about 360 of 100. Fails if the count needed
+    or the draws are taken from the wrong nlive, or the margin of 3 is dropped (1.1e-3 at 60
+    live points is 66 of 40 points: enough only without it)."""
+    assert not can_start(6e-4, 60, 11) and can_start(6e-4, 600, 11)
+    assert not can_start(1.1e-3, 60, 11) and can_start(2.1e-3, 60, 11)
+    assert not can_start(0.0, 600, 11) and can_start(1.0, 12, 11)

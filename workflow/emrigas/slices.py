@@ -45,16 +45,7 @@ from .sampling import (initial_box, marginal_on_grid, pilot_box, sample_with_edg
                        scaled_basis, trapezoid_weights, weights_of)
 
 N = INDEX["n"]
-# dynesty starts a run from uniform draws of its box (at most 1000 x nlive of them) and needs
-# min(nlive - 20, 100) inside the support: coverage injection 4 (2026-12-24) had a slice whose
-# pilot box held about 6e-4 of its volume there (1.4 million calls for the pilot) and, at the
-# next node, one that held none, which stopped the injection. Below MIN_SUPPORT_SHARE (of
-# SHARE_DRAWS test points) a slice's pilot is left out, and if its own box holds no more, the
-# slice is sampled in the support's cross-section. The Fisher box is kept wherever it can start:
-# on a correlated Gaussian cut through its centre by the support (an orthant probability of
-# 0.10) it gave ln I within its errors for two seeds, the cross-section 0.5 and 1.2 too high
-# (errors 0.45) at three times the calls.
-MIN_SUPPORT_SHARE = 1e-3
+# Test points per share of a box inside the support (``can_start``).
 SHARE_DRAWS = 20000
 
 
@@ -164,6 +155,17 @@ def support_fraction(box, support, rng, draws=2000):
     return float(np.mean([support.contains(t) for t in box.theta(x)]))
 
 
+def can_start(share, nlive, ndim, margin=3.0):
+    """Whether dynesty can start a run of ``nlive`` live points in a box of which ``share``
+    lies inside the support: it draws at most 1000 x nlive uniform points of the box and needs
+    min(nlive, max(ndim + 1, min(nlive - 20, 100))) of them inside, here ``margin`` times over.
+    Coverage injection 4 (2026-12-24) had a slice whose pilot box (60 live points) held about
+    6e-4 of its volume inside (1.4 million calls for the pilot) and, at the next node, one
+    that held none, which stopped the injection."""
+    needed = min(nlive, max(ndim + 1, min(nlive - 20, 100)))
+    return share * 1000 * nlive >= margin * needed
+
+
 def cross_section(support, n):
     """The support's cross-section at n as a box of its own, every bound hard (they are the
     prior's), for a support whose coordinates are all direct, n among them (the coverage
@@ -195,10 +197,13 @@ def sample_slices(lnl, fit_at, nodes, start, priors, limits, settings, edge, che
     in it instead (a weak signal, whose fit's box is wider than the prior), and so is the
     start's own slice when its fit's box misses the support (a weak signal's fit can leave
     the prior; the start, inside it, shows the slice is not empty). A slice whose fit lies
-    near the support's faces, with its box reaching far beyond them, runs no pilot where less
-    than ``MIN_SUPPORT_SHARE`` of the pilot's widened box lies inside the support, and is
-    sampled in the cross-section where less than that of its own box does (dynesty could not
-    start there).
+    near the support's faces, with its box reaching far beyond them, runs no pilot where too
+    little of the pilot's widened box lies inside the support for dynesty to start
+    (``can_start``), and is sampled in the cross-section where too little of its own box
+    does. The Fisher box is kept wherever it can start: on a correlated Gaussian cut through
+    its centre by the support (an orthant probability of 0.10) it gave ln I within its errors
+    for two seeds, the cross-section 0.5 and 1.2 too high (errors 0.45) at three times the
+    calls.
 
     Where the ridge leaves the support, I(n) falls from its full value to 0 within a few of
     its cross-section's widths (over a short signal a small fraction of a node spacing), and
@@ -243,16 +248,17 @@ def sample_slices(lnl, fit_at, nodes, start, priors, limits, settings, edge, che
         if not meets and cross is not None and n == start[N] and support.contains(start):
             return fit, cross, True, pilot  # the start's slice is not empty, wherever its fit went
         if meets and cross is not None:
+            ndim = box.lower.size
             if pilot:
                 share = support_fraction(pilot_box(box, edge, limits, fit.theta), support, rng,
                                          SHARE_DRAWS)
-                pilot = share >= MIN_SUPPORT_SHARE
+                pilot = can_start(share, edge["pilot_nlive"], ndim)
                 if not pilot:
                     log.info("slice n = %.4g: %.2g of its pilot's box lies inside the prior's "
                              "support; no pilot", n, share)
             if not pilot:
                 share = support_fraction(box, support, rng, SHARE_DRAWS)
-                if share < MIN_SUPPORT_SHARE:
+                if not can_start(share, settings["nlive"], ndim):
                     log.info("slice n = %.4g: %.2g of its box lies inside the prior's support; "
                              "sampled in the support's cross-section at n", n, share)
                     return fit, cross, True, False  # hard bounds only: a pilot moves none
