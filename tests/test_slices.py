@@ -13,7 +13,7 @@ from scipy.stats import norm
 from emrigas.parameters import INDEX, PARAMETERS
 from emrigas.sampling import initial_box, marginal_on_grid, trapezoid_weights
 from emrigas.slices import (GRID, Slice, SliceFit, SliceFitError, can_start, cdf_on_grid,
-                            combine, node_order, sample_slices)
+                            combine, node_order, sample_slices, start_need)
 
 N = INDEX["n"]
 OTHERS = [i for i in range(len(PARAMETERS)) if i != N]
@@ -344,11 +344,12 @@ def test_a_slice_cut_through_its_centre_by_the_support_integrates_the_orthant(tm
 
 
 def test_dynesty_can_start_where_its_first_draws_find_enough_points_in_the_support():
-    """dynesty draws at most 1000 x nlive points and needs min(nlive - 20, 100) (at least
-    ndim + 1) inside: with 6e-4 of the box inside, 60 live points find about 36 of the 40
-    they need (coverage injection 4's pilot), 600 about 360 of 100. Fails if the count needed
-    or the draws are taken from the wrong nlive, or the margin of 3 is dropped (1.1e-3 at 60
-    live points is 66 of 40 points: enough only without it)."""
-    assert not can_start(6e-4, 60, 11) and can_start(6e-4, 600, 11)
-    assert not can_start(1.1e-3, 60, 11) and can_start(2.1e-3, 60, 11)
-    assert not can_start(0.0, 600, 11) and can_start(1.0, 12, 11)
+    """dynesty draws at most 1000 x nlive points to start and needs min(nlive - 20, 100) (at
+    least ndim + 1) of them inside: with 6e-4 of the box inside, coverage injection 4's pilot
+    (60 live points) expects 36 of its 40, and 1.2e-4 of a 600-point run's box holds 72, enough
+    to start (10 asked). Fails if the points needed or the draws are taken from the wrong
+    nlive."""
+    assert start_need(60, 11) == 40 and start_need(600, 11) == 100 and start_need(12, 11) == 12
+    assert not can_start(6e-4, 60, 3 * start_need(60, 11))
+    assert can_start(2.1e-3, 60, 3 * start_need(60, 11))
+    assert can_start(1.2e-4, 600, 10) and not can_start(1.2e-5, 600, 10)

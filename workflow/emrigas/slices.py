@@ -155,15 +155,20 @@ def support_fraction(box, support, rng, draws=2000):
     return float(np.mean([support.contains(t) for t in box.theta(x)]))
 
 
-def can_start(share, nlive, ndim, margin=3.0):
-    """Whether dynesty can start a run of ``nlive`` live points in a box of which ``share``
-    lies inside the support: it draws at most 1000 x nlive uniform points of the box and needs
-    min(nlive, max(ndim + 1, min(nlive - 20, 100))) of them inside, here ``margin`` times over.
-    Coverage injection 4 (2026-12-24) had a slice whose pilot box (60 live points) held about
-    6e-4 of its volume inside (1.4 million calls for the pilot) and, at the next node, one
-    that held none, which stopped the injection."""
-    needed = min(nlive, max(ndim + 1, min(nlive - 20, 100)))
-    return share * 1000 * nlive >= margin * needed
+def start_need(nlive, ndim):
+    """The points dynesty must find inside the support before it starts a run of ``nlive``
+    live points in ``ndim`` dimensions: min(nlive, max(ndim + 1, min(nlive - 20, 100)))."""
+    return min(nlive, max(ndim + 1, min(nlive - 20, 100)))
+
+
+def can_start(share, nlive, need):
+    """Whether the uniform draws of its box with which dynesty starts a run (1000 x nlive at
+    most; it stops if none is inside, and draws on until it has ``start_need``) are expected
+    to hold ``need`` points inside the support, ``share`` of the box lying there. Coverage
+    injection 4 (2026-12-24) had a slice whose pilot box (60 live points) held about 6e-4 of
+    its volume inside (1.4 million calls for the pilot) and, at the next node, one that held
+    none, which stopped the injection."""
+    return share * 1000 * nlive >= need
 
 
 def cross_section(support, n):
@@ -197,10 +202,10 @@ def sample_slices(lnl, fit_at, nodes, start, priors, limits, settings, edge, che
     in it instead (a weak signal, whose fit's box is wider than the prior), and so is the
     start's own slice when its fit's box misses the support (a weak signal's fit can leave
     the prior; the start, inside it, shows the slice is not empty). A slice whose fit lies
-    near the support's faces, with its box reaching far beyond them, runs no pilot where too
-    little of the pilot's widened box lies inside the support for dynesty to start
-    (``can_start``), and is sampled in the cross-section where too little of its own box
-    does. The Fisher box is kept wherever it can start: on a correlated Gaussian cut through
+    near the support's faces, with its box reaching far beyond them, runs no pilot where so
+    little of the pilot's widened box lies inside the support that dynesty would need more
+    than a third of its starting draws (``can_start``), and is sampled in the cross-section
+    where dynesty could not start in its own box. The Fisher box is kept wherever it can start: on a correlated Gaussian cut through
     its centre by the support (an orthant probability of 0.10) it gave ln I within its errors
     for two seeds, the cross-section 0.5 and 1.2 too high (errors 0.45) at three times the
     calls.
@@ -252,13 +257,16 @@ def sample_slices(lnl, fit_at, nodes, start, priors, limits, settings, edge, che
             if pilot:
                 share = support_fraction(pilot_box(box, edge, limits, fit.theta), support, rng,
                                          SHARE_DRAWS)
-                pilot = can_start(share, edge["pilot_nlive"], ndim)
+                # a pilot that needs more than a third of its starting draws is left out
+                pilot = can_start(share, edge["pilot_nlive"],
+                                  3 * start_need(edge["pilot_nlive"], ndim))
                 if not pilot:
                     log.info("slice n = %.4g: %.2g of its pilot's box lies inside the prior's "
                              "support; no pilot", n, share)
             if not pilot:
                 share = support_fraction(box, support, rng, SHARE_DRAWS)
-                if not can_start(share, settings["nlive"], ndim):
+                # 10 expected inside: the chance that none is, and dynesty stops, is e^-10
+                if not can_start(share, settings["nlive"], 10):
                     log.info("slice n = %.4g: %.2g of its box lies inside the prior's support; "
                              "sampled in the support's cross-section at n", n, share)
                     return fit, cross, True, False  # hard bounds only: a pilot moves none
