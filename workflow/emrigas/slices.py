@@ -205,10 +205,11 @@ def sample_slices(lnl, fit_at, nodes, start, priors, limits, settings, edge, che
     near the support's faces, with its box reaching far beyond them, runs no pilot where so
     little of the pilot's widened box lies inside the support that dynesty would need more
     than a third of its starting draws (``can_start``), and is sampled in the cross-section
-    where dynesty could not start in its own box. The Fisher box is kept wherever it can start: on a correlated Gaussian cut through
-    its centre by the support (an orthant probability of 0.10) it gave ln I within its errors
-    for two seeds, the cross-section 0.5 and 1.2 too high (errors 0.45) at three times the
-    calls.
+    where dynesty could not start in its own box. The Fisher box is kept wherever it can
+    start: on a correlated Gaussian cut through its centre by the support (an orthant
+    probability of 0.10) it gave ln I within its errors for two seeds, the cross-section 0.5
+    and 1.2 too high (errors 0.45) at three times the calls; on coverage injection 4's first
+    slice the cross-section's ln I was 7 below the box's, which it cannot be in truth.
 
     Where the ridge leaves the support, I(n) falls from its full value to 0 within a few of
     its cross-section's widths (over a short signal a small fraction of a node spacing), and
