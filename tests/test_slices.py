@@ -307,8 +307,7 @@ def test_a_slice_cut_through_its_centre_by_the_support_integrates_the_orthant(tm
     untruncated one times the bivariate orthant probability 1/4 + arcsin(rho) / (2 pi)
     (here 0.099). Sampled in the fit's box, pilot included, about a quarter of which lies
     inside the support, ln I is within 3 of its error of that. Fails if the support is not
-    applied to ln L (ln I is then the untruncated integral, 2.3 too high) or if the box's share
-    outside it is not taken out of ln I."""
+    applied to ln L (ln I is then the untruncated integral, 2.3 too high)."""
     rng = np.random.default_rng(5)
     d = len(OTHERS)
     rot, _ = np.linalg.qr(rng.standard_normal((d, d)))

@@ -244,15 +244,16 @@ def sample_slices(lnl, fit_at, nodes, start, priors, limits, settings, edge, che
         fit = fit_at(n, moved)
         fitted.append((n, fit.theta))
         box = initial_box(fit.theta, fit.basis, fit.free, priors, limits, {N: n})
-        pilot = bool(edge.get("pilot_nlive"))
+        # the cross-section's bounds are all hard, so a pilot there would move none of them
         cross = cross_section(support, n) if support is not None else None
         if cross is not None and cross.log_volume < box.log_volume:
-            return fit, cross, True, pilot  # a weak signal: the prior's cross-section is smaller
+            return fit, cross, True, False  # a weak signal: the prior's cross-section is smaller
         # a box far wider than the support can have no test point inside while its fit is
         meets = (support is None or support.contains(fit.theta)
                  or support_fraction(box, support, rng) > 0.0)
         if not meets and cross is not None and n == start[N] and support.contains(start):
-            return fit, cross, True, pilot  # the start's slice is not empty, wherever its fit went
+            return fit, cross, True, False  # the start's slice is not empty, wherever its fit went
+        pilot = bool(edge.get("pilot_nlive"))
         if meets and cross is not None:
             ndim = box.lower.size
             if pilot:
@@ -270,7 +271,7 @@ def sample_slices(lnl, fit_at, nodes, start, priors, limits, settings, edge, che
                 if not can_start(share, settings["nlive"], 10):
                     log.info("slice n = %.4g: %.2g of its box lies inside the prior's support; "
                              "sampled in the support's cross-section at n", n, share)
-                    return fit, cross, True, False  # hard bounds only: a pilot moves none
+                    return fit, cross, True, False
         return fit, box, meets, pilot
 
     def settle(n, k, probed=None):
