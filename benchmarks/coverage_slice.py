@@ -103,7 +103,8 @@ def main():
     lnl_truth = like.fast(truth)
     if not abs(lnl_truth - lnl_file) < 1e-3:
         raise SystemExit(f"{path}: ln L(truth) {lnl_truth} here against {lnl_file} in the file")
-    fit_at = case_fit_at(like, list(explicit), limits, cfg["sampler"]["box_floor"])
+    fit_at = case_fit_at(like, list(explicit), limits, cfg["sampler"]["box_floor"],
+                         windows=False)
     if args.line:  # the fit the slice at the true n starts from, with its trace
         fit = fit_at(truth[n_index], [("the truth", truth)])
         steps = np.linspace(0.0, 1.0, args.line)

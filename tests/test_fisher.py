@@ -92,8 +92,9 @@ def test_best_fit_recovers_the_injection_from_far_off(case2):
 def test_phase_alignment_skips_continuation_only_near_the_noise_free_bound(case2):
     """From a start 0.5 rad off in Phi0 the whole-signal solution has ln L >= -1: with
     noise-free data (ln L <= 0) the windows are skipped; with noisy data, where 0 bounds
-    nothing, they still run. Fails if the comparison is reversed (windows run near the
-    maximum) or if noisy data also skip."""
+    nothing, they still run unless ``windows`` is False (the coverage test's slices). Fails if
+    the comparison is reversed (windows run near the maximum), if noisy data also skip, or if
+    ``windows`` False does not reach the phase alignment."""
     import copy
 
     free = list(range(12))
@@ -102,13 +103,43 @@ def test_phase_alignment_skips_continuation_only_near_the_noise_free_bound(case2
     start = case2.theta_injection.copy()
     start[INDEX["Phi0"]] += 0.5
     assert case2.fast(start) < -1000
-    for noisy, windows in ((None, False), ({"noise_seed": 1}, True)):
+    for noisy, allowed, windows in ((None, True, False), ({"noise_seed": 1}, True, True),
+                                    ({"noise_seed": 1}, False, False)):
         like = copy.copy(case2)
         like.noisy = noisy
         lines = []
-        theta = phase_alignment(like, start, free, fisher, limits, log=lines.append)
+        theta = phase_alignment(like, start, free, fisher, limits, windows=allowed,
+                                log=lines.append)
         assert case2.fast(theta) >= CONTINUATION_LNL, lines
         assert any("over 10%" in line for line in lines) == windows, lines
+
+
+def test_slice_fits_pass_their_windows_choice_to_the_phase_alignment(case2, monkeypatch):
+    """``slices.case_fit_at(..., windows=False)`` (the coverage test's fits) reaches
+    ``phase_alignment`` with windows False through ``fit_model`` and ``best_fit``, and the
+    default keeps them. Fails if a layer drops the argument (the windows would run again, at
+    several times the cost of the whole-signal solution, with no error)."""
+    import emrigas.fisher as fisher_module
+    from emrigas.slices import case_fit_at
+
+    class Reached(Exception):
+        pass
+
+    seen = []
+
+    def record(*args, windows=True, **kwargs):
+        seen.append(windows)
+        raise Reached
+
+    monkeypatch.setattr(fisher_module, "phase_alignment", record)
+    limits = physical_limits(case2.flux.spin_range)
+    start = case2.theta_injection.copy()
+    start[INDEX["Phi0"]] += 0.5  # far enough that best_fit aligns
+    for windows in (False, True):
+        with pytest.raises(Reached):
+            case_fit_at(case2, [], limits, 1e-12, windows=windows)(start[INDEX["n"]],
+                                                                   [("start", start)])
+    assert seen == [False, True]
 
 
 def test_vacuum_fit_of_torqued_data_leaves_less_than_the_signal(case2):

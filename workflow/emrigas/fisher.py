@@ -312,7 +312,8 @@ def _within(theta, limits):
 CONTINUATION_LNL = -1.0  # noise-free ln L above which phase alignment skips continuation
 
 
-def phase_alignment(case_like, theta_start, free, fisher, limits, n_nodes=4096, log=None):
+def phase_alignment(case_like, theta_start, free, fisher, limits, n_nodes=4096, windows=True,
+                    log=None):
     """Stage 1 of ``best_fit``: theta whose GW phase 2 Phi_phi(t) matches the data's in the
     SNR-weighted least-squares sense, varying the intrinsic parameters among ``free``, over
     growing windows of the signal (continuation in time). Of the start and each window's
@@ -320,7 +321,9 @@ def phase_alignment(case_like, theta_start, free, fisher, limits, n_nodes=4096, 
     that cannot follow the whole signal (a power law against a stochastic torque) may be
     pulled out of its regime by the last window. For noise-free data whose whole-signal
     solution already has ln L >= ``CONTINUATION_LNL`` the windows are skipped (in the
-    workflow's fits they never did better)."""
+    workflow's fits they never did better), and with ``windows`` False they are never run:
+    from the fit at a neighbouring n (the coverage test's slices) they never did better either,
+    at 7-13 times the whole-signal solution's ln L evaluations (``slices.case_fit_at``)."""
     from scipy.optimize import least_squares
 
     from .orbits import omega_phi
@@ -379,6 +382,8 @@ def phase_alignment(case_like, theta_start, free, fisher, limits, n_nodes=4096, 
     best = (float(case_like.fast(theta_start)), theta_start)
     _, lnl, theta = solve(np.zeros(len(intr)), 1.0)
     best = max(best, (lnl, theta), key=lambda c: c[0])
+    if not windows:
+        return best[1]
     if case_like.noisy is None and best[0] >= CONTINUATION_LNL:
         # noise-free ln L <= 0: the whole-signal solution is within one unit of the maximum,
         # in its basin (a cycle skip costs ~ SNR^2), and Gauss-Newton finishes from there
@@ -409,14 +414,15 @@ def _gradient(like, theta, basis, step=0.2):
 
 
 def best_fit(case_like, theta_start, free, limits, gtol=0.01, max_iter=25, align=True,
-             log=None):
+             windows=True, log=None):
     """The maximum of ``case_like.fast`` over the parameter indices ``free`` (the others stay
     at theta_start), by phase alignment then Gauss-Newton in whitened coordinates (module
     docstring). Along a direction whose ln L is far from quadratic (the line widths s_k of
     ``line_widths`` are << 1) the gradient is taken with a step 0.1 s_k and the step is
     g_k s_k^2, at most s_k, so that the iteration is a Newton step with the curvature seen at
     the posterior's scale; each iteration keeps the better of that step and the plain
-    Gauss-Newton one. Returns (FitResult, Fisher at the maximum, line widths there)."""
+    Gauss-Newton one. ``windows``: as ``phase_alignment``. Returns (FitResult, Fisher at the
+    maximum, line widths there)."""
     like = case_like.fast
     theta = np.asarray(theta_start, float).copy()
     nd = len(free)
@@ -426,7 +432,8 @@ def best_fit(case_like, theta_start, free, limits, gtol=0.01, max_iter=25, align
     trace = [("start", 0, lnl)]
     fisher = fisher_matrix(case_like, theta, free, limits)
     if align:
-        aligned = phase_alignment(case_like, theta, free, fisher, limits, log=log)
+        aligned = phase_alignment(case_like, theta, free, fisher, limits, windows=windows,
+                                  log=log)
         if like(aligned) > lnl:
             theta, lnl = aligned, float(like(aligned))
             trace.append(("phase", 1, lnl))
@@ -463,8 +470,9 @@ def best_fit(case_like, theta_start, free, limits, gtol=0.01, max_iter=25, align
     # Gauss-Newton steps cross only slowly
     from scipy.optimize import minimize
 
-    scaled = embed @ fisher.white_basis * np.maximum(line_widths(like, theta, embed @
-                                                                 fisher.white_basis).min(axis=1), 1e-3)
+    white = embed @ fisher.white_basis
+    scaled = white * np.maximum(line_widths(like, theta, white).min(axis=1), 1e-3)
+
     def objective(z):
         trial = theta + scaled @ z
         return -float(like(trial)) if _within(trial, limits) else np.inf
@@ -532,12 +540,14 @@ class ModelFit:
         return np.sqrt(np.diag(self.box_covariance))
 
 
-def fit_model(case_like, model, starts, exclude=(), limits=None, align=True, log=None):
+def fit_model(case_like, model, starts, exclude=(), limits=None, align=True, windows=True,
+              log=None):
     """The maximum of the torque model (power-law template, 12 parameters) or the vacuum
     model (A = n = 0) for a case: ``best_fit`` from each (label, theta) of ``starts``, the
     highest kept. Parameters in ``exclude`` (those with explicit prior bounds) stay at their
     start values and take no part in the Fisher matrix. ``align``: begin with the phase
-    alignment (starts far from the maximum)."""
+    alignment (starts far from the maximum); ``windows``: its continuation in time
+    (``phase_alignment``)."""
     n_all = len(PARAMETERS)
     fixed = {PARAMETERS.index("A"), PARAMETERS.index("n")} if model == "vacuum" else set()
     fixed |= {PARAMETERS.index(p) for p in exclude}
@@ -550,7 +560,7 @@ def fit_model(case_like, model, starts, exclude=(), limits=None, align=True, log
         l0 = float(case_like.fast(theta0))
         try:
             result, fisher, widths = best_fit(case_like, theta0, free, limits, align=align,
-                                              log=log)
+                                              windows=windows, log=log)
         except FisherError as err:  # another start may still succeed
             if log:
                 log(f"{model} model from {label}: failed ({err})")

@@ -92,15 +92,20 @@ class SliceFitError(RuntimeError):
     """No fit at this n from any start."""
 
 
-def case_fit_at(case_like, explicit, limits, box_floor):
+def case_fit_at(case_like, explicit, limits, box_floor, windows=True):
     """``fit_at(n, starts)`` for ``sample_slices``: the torque model's fit
     (``fisher.fit_model``) with n held at n from each (label, theta) of ``starts``, and the box
-    basis of its Fisher matrix and line widths."""
+    basis of its Fisher matrix and line widths. ``windows`` False: the phase alignment over
+    the whole signal only (``fisher.phase_alignment``). Over the nodes of coverage injections
+    1 and 3 (2026-12-24; 26 alignments, from both starts) no window's solution beat the
+    whole-signal one; without them injection 3's eight node fits reached the same ln L
+    (within 1e-3) in 203 s instead of 450 s."""
     from .fisher import FisherError, fit_model
 
     def fit_at(n, starts):
         try:
-            fit = fit_model(case_like, "torque", starts, list(explicit) + ["n"], limits)
+            fit = fit_model(case_like, "torque", starts, list(explicit) + ["n"], limits,
+                            windows=windows)
         except FisherError as err:
             raise SliceFitError(str(err)) from None
         return SliceFit(fit.theta, float(fit.lnl), fit.free,
@@ -162,12 +167,12 @@ def start_need(nlive, ndim):
 
 
 def can_start(share, nlive, need):
-    """Whether the uniform draws of its box with which dynesty starts a run (1000 x nlive at
-    most; it stops if none is inside, and draws on until it has ``start_need``) are expected
-    to hold ``need`` points inside the support, ``share`` of the box lying there. Coverage
-    injection 4 (2026-12-24) had a slice whose pilot box (60 live points) held about 6e-4 of
-    its volume inside (1.4 million calls for the pilot) and, at the next node, one that held
-    none, which stopped the injection."""
+    """Whether the first 1000 x nlive uniform draws of its box with which dynesty starts a
+    run (it stops if none of them is inside the support, and otherwise draws on until it has
+    ``start_need`` inside) are expected to hold ``need`` points inside, ``share`` of the box
+    lying there. Coverage injection 4 (2026-12-24) had a slice whose pilot box (60 live
+    points) held about 6e-4 of its volume inside (1.4 million calls for the pilot) and, at the
+    next node, one that held none, which stopped the injection."""
     return share * 1000 * nlive >= need
 
 
@@ -255,13 +260,12 @@ def sample_slices(lnl, fit_at, nodes, start, priors, limits, settings, edge, che
             return fit, cross, True, False  # the start's slice is not empty, wherever its fit went
         pilot = bool(edge.get("pilot_nlive"))
         if meets and cross is not None:
-            ndim = box.lower.size
             if pilot:
                 share = support_fraction(pilot_box(box, edge, limits, fit.theta), support, rng,
                                          SHARE_DRAWS)
                 # a pilot that needs more than a third of its starting draws is left out
                 pilot = can_start(share, edge["pilot_nlive"],
-                                  3 * start_need(edge["pilot_nlive"], ndim))
+                                  3 * start_need(edge["pilot_nlive"], box.lower.size))
                 if not pilot:
                     log.info("slice n = %.4g: %.2g of its pilot's box lies inside the prior's "
                              "support; no pilot", n, share)

@@ -55,7 +55,7 @@ identity = {"coverage": cov, "index": index, "truth": truth, "noise_seed": noise
 lower, upper = box.extent()
 priors = {k: v for k, v in sm.params.priors.items() if k not in explicit and k != "n"}
 priors.update({k: [float(lower[INDEX[k]]), float(upper[INDEX[k]])] for k in explicit})
-fit_at = case_fit_at(like, list(explicit), limits, sm.params.box_floor)
+fit_at = case_fit_at(like, list(explicit), limits, sm.params.box_floor, windows=False)
 slices = sample_slices(like.fast, fit_at, nodes, truth, priors, limits, settings,
                        sm.params.edge, sm.params.checkpoints, identity, seed=index,
                        support=box, refine=cov["support_bisections"],
