@@ -8,21 +8,27 @@ is checked against the file: the same ln L at the truth, and the same coverage b
 at the true n is then the fit with n held there and the workflow's procedure (pilot, edge
 test: ``slices.sample_slices`` on that one node, with the box as support), once per setting.
 
-Run: `python benchmarks/coverage_slice.py --index 2 --runs 8:100:8 16:100:8 8:600:8
-[--seed 0] [--cpu 1] [--line 21] [--face-starts 100:10 1000:20]`. With `--line K` it first
-prints the fit at the true n (as the slice makes it, from the truth), the optimiser's ln L
-at each accepted step from the truth, ln L minus the fit's at K points on the straight line
-from the fit to the truth, and the exact FFT ln L minus the fast one at both ends. A chord
-that dips far below both ends while the optimiser climbs from the truth in small steps shows
-a curved ridge joining them (a second maximum would stop the climb). Each run is half-width (sigma):nlive:slices per
-move. Prints one JSON line per run: calls, rounds, whether the slice's last box holds the
-truth, ln I and its error, the best ln L, the truth's ln L below it, and the truth's
-quantile in each parameter's marginal of the slice. With `--face-starts NEAREST:STARTS ...`
-each face test of the runs also prints, per face, the highest ln L (minus the samples' best)
-found by full searches from the fit and the STARTS best of the NEAREST samples put on the
-face, with each setting's calls, and where the workflow's own starts came from: the ranks,
-by distance to the face and by ln L, of the samples whose projections start its searches.
-The runs themselves go on with the workflow's face test.
+Run: `python benchmarks/coverage_slice.py --index 2 --runs 8:100:8 16:100:8 8:600:8 [--seed 0]
+[--cpu 1] [--line 21] [--face-starts 100:10 1000:20] [--fits K]`. With `--fits K` it makes,
+instead of any run, the fits of the injection's first K nodes in the slices' order (the coverage
+rule's grid and the true n; each from the nearest fit already made and from the truth, moved to
+the node) twice, node by node side by side: with the phase alignment's windows of continuation
+in time and, as the coverage rule makes them, without (again with them where a fit falls
+``slices.REFIT_DROP`` below the nearest one). It prints per node the seconds and ln L of each;
+each variant follows its own chain of nearest fits. With `--line K` it first prints the
+fit at the true n (as the slice makes it, from the truth), the optimiser's ln L at each accepted
+step from the truth, ln L minus the fit's at K points on the straight line from the fit to the
+truth, and the exact FFT ln L minus the fast one at both ends. A chord that dips far below both
+ends while the optimiser climbs from the truth in small steps shows a curved ridge joining them
+(a second maximum would stop the climb). Each run is half-width (sigma):nlive:slices per move.
+Prints one JSON line per run: calls, rounds, whether the slice's last box holds the truth, ln I
+and its error, the best ln L, the truth's ln L below it, and the truth's quantile in each
+parameter's marginal of the slice. With `--face-starts NEAREST:STARTS ...` each face test of the
+runs also prints, per face, the highest ln L (minus the samples' best) found by full searches
+from the fit and the STARTS best of the NEAREST samples put on the face, with each setting's
+calls, and where the workflow's own starts came from: the ranks, by distance to the face and by
+ln L, of the samples whose projections start its searches. The runs themselves go on with the
+workflow's face test.
 """
 
 import argparse
@@ -48,6 +54,8 @@ def main():
     parser.add_argument("--cpu", type=int, default=None, help="pin to this CPU")
     parser.add_argument("--line", type=int, default=0,
                         help="points of ln L on the line from the true-n fit to the truth")
+    parser.add_argument("--fits", type=int, default=0,
+                        help="compare the first K node fits with and without windows")
     parser.add_argument("--face-starts", nargs="*", default=[],
                         help="face-search settings to compare, each nearest:starts")
     args = parser.parse_args()
@@ -74,7 +82,7 @@ def main():
                                   truth_quantiles)
     from emrigas.likelihood import case_likelihood_from_files
     from emrigas.parameters import INDEX, PARAMETERS, physical_limits
-    from emrigas.slices import case_fit_at, sample_slices
+    from emrigas.slices import REFIT_DROP, case_fit_at, sample_slices
 
     n_index = INDEX["n"]
     cfg = yaml.safe_load((ROOT / "config/config.yaml").read_text())
@@ -103,8 +111,12 @@ def main():
     lnl_truth = like.fast(truth)
     if not abs(lnl_truth - lnl_file) < 1e-3:
         raise SystemExit(f"{path}: ln L(truth) {lnl_truth} here against {lnl_file} in the file")
+    if args.fits:
+        _compare_fits(like, explicit, limits, cfg["sampler"]["box_floor"], cov, truth,
+                      args.fits, args.index)
+        return
     fit_at = case_fit_at(like, list(explicit), limits, cfg["sampler"]["box_floor"],
-                         windows=False)
+                         refit_drop=REFIT_DROP)
     if args.line:  # the fit the slice at the true n starts from, with its trace
         fit = fit_at(truth[n_index], [("the truth", truth)])
         steps = np.linspace(0.0, 1.0, args.line)
@@ -142,6 +154,46 @@ def main():
                        truth_below_best=best - lnl_truth,
                        truth_quantile={p: round(float(q), 4) for p, q in
                                        zip(PARAMETERS, u) if p != "n"})
+        print(json.dumps(out), flush=True)
+
+
+def _compare_fits(like, explicit, limits, box_floor, cov, truth, count, index):
+    """The node fits with and without the phase alignment's windows (module docstring)."""
+    from emrigas.parameters import INDEX
+    from emrigas.slices import REFIT_DROP, SliceFitError, case_fit_at, node_order
+
+    n_index = INDEX["n"]
+    # the coverage rule's nodes: the grid and the true n
+    nodes = np.arange(cov["n_range"][0], cov["n_range"][1] + 0.5 * cov["n_step"], cov["n_step"])
+    nodes = np.union1d(nodes[nodes <= cov["n_range"][1]], [truth[n_index]])
+    variants = {"windows": None, "coverage_rule": REFIT_DROP}
+    fit_at = {name: case_fit_at(like, list(explicit), limits, box_floor, refit_drop=drop)
+              for name, drop in variants.items()}
+    made = {name: [] for name in variants}
+    for k in node_order(nodes, truth[n_index])[:count]:
+        n = float(nodes[k])
+        out = {"index": index, "n": n}
+        for name in variants:
+            starts = [("the truth", truth)]
+            if made[name]:
+                near_n, near = min(made[name], key=lambda f: abs(f[0] - n))
+                starts.insert(0, (f"the fit at n = {near_n:.4g}", near))
+            moved = []
+            for label, theta in starts:
+                theta = np.array(theta, float)
+                theta[n_index] = n
+                moved.append((label, theta))
+            t0 = time.perf_counter()
+            try:
+                fit = fit_at[name](n, moved)
+            except SliceFitError as err:
+                out[name] = {"s": round(time.perf_counter() - t0, 1), "failed": str(err)}
+                continue
+            made[name].append((n, fit.theta))
+            out[name] = {"s": round(time.perf_counter() - t0, 1), "lnl": fit.lnl}
+        if all("lnl" in out[name] for name in variants):
+            out["lnl_coverage_rule_minus_windows"] = (out["coverage_rule"]["lnl"]
+                                                      - out["windows"]["lnl"])
         print(json.dumps(out), flush=True)
 
 

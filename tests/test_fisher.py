@@ -92,7 +92,7 @@ def test_best_fit_recovers_the_injection_from_far_off(case2):
 def test_phase_alignment_skips_continuation_only_near_the_noise_free_bound(case2):
     """From a start 0.5 rad off in Phi0 the whole-signal solution has ln L >= -1: with
     noise-free data (ln L <= 0) the windows are skipped; with noisy data, where 0 bounds
-    nothing, they still run unless ``windows`` is False (the coverage test's slices). Fails if
+    nothing, they still run unless ``windows`` is False (``slices.case_fit_at``). Fails if
     the comparison is reversed (windows run near the maximum), if noisy data also skip, or if
     ``windows`` False does not reach the phase alignment."""
     import copy
@@ -115,10 +115,10 @@ def test_phase_alignment_skips_continuation_only_near_the_noise_free_bound(case2
 
 
 def test_slice_fits_pass_their_windows_choice_to_the_phase_alignment(case2, monkeypatch):
-    """``slices.case_fit_at(..., windows=False)`` (the coverage test's fits) reaches
-    ``phase_alignment`` with windows False through ``fit_model`` and ``best_fit``, and the
-    default keeps them. Fails if a layer drops the argument (the windows would run again, at
-    several times the cost of the whole-signal solution, with no error)."""
+    """``slices.case_fit_at`` with a ``refit_drop`` (the coverage test's fits) reaches
+    ``phase_alignment`` with windows False through ``fit_model`` and ``best_fit``, and without
+    one keeps them. Fails if a layer drops the argument (the windows would run in every fit,
+    at several times the cost of the whole-signal solution, with no error)."""
     import emrigas.fisher as fisher_module
     from emrigas.slices import case_fit_at
 
@@ -135,10 +135,10 @@ def test_slice_fits_pass_their_windows_choice_to_the_phase_alignment(case2, monk
     limits = physical_limits(case2.flux.spin_range)
     start = case2.theta_injection.copy()
     start[INDEX["Phi0"]] += 0.5  # far enough that best_fit aligns
-    for windows in (False, True):
+    for refit_drop in (1000.0, None):
         with pytest.raises(Reached):
-            case_fit_at(case2, [], limits, 1e-12, windows=windows)(start[INDEX["n"]],
-                                                                   [("start", start)])
+            case_fit_at(case2, [], limits, 1e-12, refit_drop=refit_drop)(start[INDEX["n"]],
+                                                                         [("start", start)])
     assert seen == [False, True]
 
 

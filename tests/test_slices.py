@@ -53,6 +53,46 @@ def exact_fit(n, starts):
     return SliceFit(theta, ln_g(n), OTHERS, basis)
 
 
+def test_a_slice_fit_off_the_ridge_is_made_again_with_the_windows(monkeypatch):
+    """``case_fit_at`` with a ``refit_drop``: fits without the phase alignment's windows, again
+    with them (the better kept) where that fit lies more than refit_drop below the fit made
+    nearest in n or failed, and not otherwise. A fake ``fit_model`` whose fit without windows
+    sticks 9000 below the ridge at n = 6 (as coverage injection 4's did) and fails at n = 7.
+    Fails if the stuck fit is kept, if every fit is made twice (no saving), if the worse of
+    the two is kept, or if a failed fit is not retried."""
+    import emrigas.fisher as fisher_module
+    from emrigas.fisher import FisherError
+    from emrigas.slices import case_fit_at
+
+    calls = []
+
+    class Fake:
+        def __init__(self, n, lnl):
+            self.theta = np.full(len(PARAMETERS), n)
+            self.lnl, self.free, self.trace = lnl, OTHERS, []
+            self.fisher = type("F", (), {"white_basis": np.eye(len(OTHERS))})
+            self.widths = np.ones((len(OTHERS), 2))
+
+    def fit_model(like, model, starts, exclude, limits, windows=True):
+        n = starts[0][1][N]
+        calls.append((n, windows))
+        if n == 7 and not windows:
+            raise FisherError("no positive curvature")
+        ridge = -10.0 - 150.0 * abs(n - 5)  # the profile ln L: 150 per unit of n
+        return Fake(n, ridge - (9000.0 if n == 6 and not windows else 0.0))
+
+    monkeypatch.setattr(fisher_module, "fit_model", fit_model)
+    fit_at = case_fit_at(None, [], {}, 1e-3, refit_drop=1000.0)
+    got = {}
+    for n in (5.0, 4.0, 6.0, 7.0):
+        start = np.zeros(len(PARAMETERS))
+        start[N] = n
+        got[n] = fit_at(n, [("start", start)]).lnl
+    assert calls == [(5.0, False), (4.0, False), (6.0, False), (6.0, True), (7.0, False),
+                     (7.0, True)]
+    assert got == {5.0: -10.0, 4.0: -160.0, 6.0: -160.0, 7.0: -310.0}
+
+
 def test_slices_recover_the_analytic_ridge(tmp_path):
     """ln I at each node within 3 of its errors of the analytic one; ln int L, n's 5/50/95%
     and the CDF of theta_0 at its quartiles as the trapezoid rule gives them from the exact

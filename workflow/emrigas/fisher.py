@@ -321,9 +321,10 @@ def phase_alignment(case_like, theta_start, free, fisher, limits, n_nodes=4096, 
     that cannot follow the whole signal (a power law against a stochastic torque) may be
     pulled out of its regime by the last window. For noise-free data whose whole-signal
     solution already has ln L >= ``CONTINUATION_LNL`` the windows are skipped (in the
-    workflow's fits they never did better), and with ``windows`` False they are never run:
-    from the fit at a neighbouring n (the coverage test's slices) they never did better either,
-    at 7-13 times the whole-signal solution's ln L evaluations (``slices.case_fit_at``)."""
+    workflow's fits they never did better), and with ``windows`` False they are never run
+    (they cost 7-13 times the whole-signal solution's ln L evaluations; the coverage test's
+    slices run them only where a fit without them falls off the ridge:
+    ``slices.case_fit_at``)."""
     from scipy.optimize import least_squares
 
     from .orbits import omega_phi

@@ -47,6 +47,10 @@ from .sampling import (initial_box, marginal_on_grid, pilot_box, sample_with_edg
 N = INDEX["n"]
 # Test points per share of a box inside the support (``can_start``).
 SHARE_DRAWS = 20000
+# ln L below the nearest node's fit at which a slice fit made without the phase alignment's
+# windows is made again with them (``case_fit_at``): about 6 times the largest change of the
+# profile ln L between neighbouring nodes (1 apart in n) measured in the coverage injections.
+REFIT_DROP = 1000.0
 
 
 class InsideBox:
@@ -92,22 +96,45 @@ class SliceFitError(RuntimeError):
     """No fit at this n from any start."""
 
 
-def case_fit_at(case_like, explicit, limits, box_floor, windows=True):
+def case_fit_at(case_like, explicit, limits, box_floor, refit_drop=None):
     """``fit_at(n, starts)`` for ``sample_slices``: the torque model's fit
     (``fisher.fit_model``) with n held at n from each (label, theta) of ``starts``, and the box
-    basis of its Fisher matrix and line widths. ``windows`` False: the phase alignment over
-    the whole signal only (``fisher.phase_alignment``). Over the nodes of coverage injections
-    1 and 3 (2026-12-24; 26 alignments, from both starts) no window's solution beat the
-    whole-signal one; without them injection 3's eight node fits reached the same ln L
-    (within 1e-3) in 203 s instead of 450 s."""
+    basis of its Fisher matrix and line widths.
+
+    ``refit_drop`` None: the phase alignment runs its windows of continuation in time
+    (``fisher.phase_alignment``). A number: it solves over the whole signal only, and the fit
+    is made again with the windows (the better kept) where it failed or lies more than
+    ``refit_drop`` below the ln L of the fit made nearest in n (the profile ln L along the
+    ridge changes by at most ~170 per unit of n in the coverage injections; a fit stuck off
+    the ridge lies thousands below). Measured on coverage injections (2026-12-24): over the
+    nodes of injections 1 and 3 (26 alignments from both starts) no window's solution beat the
+    whole-signal one, and without them injection 3's eight node fits reached the same ln L
+    (within 1e-3) in 203 s instead of 450 s; but on injection 4 the fits at n = 5.69-6 without
+    them stuck 9100-9700 below the ridge their neighbours lie on, where the windows had found
+    it (``REFIT_DROP``)."""
     from .fisher import FisherError, fit_model
 
-    def fit_at(n, starts):
+    made = []  # (n, ln L) of every fit made
+
+    def fit_with(starts, windows):
         try:
-            fit = fit_model(case_like, "torque", starts, list(explicit) + ["n"], limits,
-                            windows=windows)
+            return fit_model(case_like, "torque", starts, list(explicit) + ["n"], limits,
+                             windows=windows), None
         except FisherError as err:
-            raise SliceFitError(str(err)) from None
+            return None, err
+
+    def fit_at(n, starts):
+        fit, err = fit_with(starts, refit_drop is None)
+        if refit_drop is not None:
+            near = min(made, key=lambda f: abs(f[0] - n))[1] if made else -np.inf
+            if fit is None or fit.lnl < near - refit_drop:
+                again, again_err = fit_with(starts, True)
+                if again is not None and (fit is None or again.lnl > fit.lnl):
+                    fit = again
+                err = err or again_err
+        if fit is None:
+            raise SliceFitError(str(err))
+        made.append((n, float(fit.lnl)))
         return SliceFit(fit.theta, float(fit.lnl), fit.free,
                         scaled_basis(fit.free, fit.fisher.white_basis, fit.widths, box_floor),
                         fit.trace)

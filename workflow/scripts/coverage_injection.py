@@ -16,8 +16,8 @@ from emrigas.coverage import (coverage_box, draw_injection, fit_center_sigma,
 from emrigas.io import rule_logging, write_netcdf
 from emrigas.likelihood import case_likelihood_from_files
 from emrigas.parameters import INDEX, PARAMETERS, physical_limits
-from emrigas.slices import (GRID, case_fit_at, cdf_on_grid, combine, sample_slices,
-                            slices_dataset)
+from emrigas.slices import (GRID, REFIT_DROP, case_fit_at, cdf_on_grid, combine,
+                            sample_slices, slices_dataset)
 
 sm = snakemake  # noqa: F821
 log = rule_logging(sm)
@@ -55,7 +55,7 @@ identity = {"coverage": cov, "index": index, "truth": truth, "noise_seed": noise
 lower, upper = box.extent()
 priors = {k: v for k, v in sm.params.priors.items() if k not in explicit and k != "n"}
 priors.update({k: [float(lower[INDEX[k]]), float(upper[INDEX[k]])] for k in explicit})
-fit_at = case_fit_at(like, list(explicit), limits, sm.params.box_floor, windows=False)
+fit_at = case_fit_at(like, list(explicit), limits, sm.params.box_floor, refit_drop=REFIT_DROP)
 slices = sample_slices(like.fast, fit_at, nodes, truth, priors, limits, settings,
                        sm.params.edge, sm.params.checkpoints, identity, seed=index,
                        support=box, refine=cov["support_bisections"],
