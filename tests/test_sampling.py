@@ -560,3 +560,34 @@ def test_prior_without_fit_or_bounds_names_the_key():
         initial_box(np.zeros(n), np.zeros((n, n - 1)), white, {}, LIMITS)
     box = initial_box(np.zeros(n), np.zeros((n, n - 1)), white, {"A": [-1.0, 1.0]}, LIMITS)
     assert box.coordinates[-1] == "A" and (box.lower[-1], box.upper[-1]) == (-1.0, 1.0)
+
+
+def test_a_job_identity_changes_with_its_code_params_and_input_contents(tmp_path):
+    """The checkpoint digest of a job (``digest(job_identity(params, inputs))``) must change
+    when an input file's bytes change, a list input included (a rule's package modules), or a
+    param changes, and must not change when a file is rewritten with the same bytes (a resume
+    after ``touch`` or a re-checkout). Fails if the identity hashes paths or mtimes instead of
+    contents, skips list-valued inputs (a killed job would then resume another code's
+    checkpoint), or drops the params."""
+    import os
+
+    from emrigas.sampling import digest, job_identity
+
+    fit, module = tmp_path / "fit.nc", tmp_path / "rslice.py"
+    fit.write_bytes(b"fit")
+    module.write_text("def move():\n    return 1\n")
+    inputs = {"fit": str(fit), "code": [str(module)]}
+    params = {"sampler": {"nlive": 300}, "case": {"r0": 8.0}}
+    ref = digest(job_identity(params, inputs, case="c1"))
+    module.write_text("def move():\n    return 1\n")
+    os.utime(module, (1, 1))
+    assert digest(job_identity(params, inputs, case="c1")) == ref
+    module.write_text("def move():\n    return 2\n")
+    assert digest(job_identity(params, inputs, case="c1")) != ref
+    module.write_text("def move():\n    return 1\n")
+    fit.write_bytes(b"fit2")
+    assert digest(job_identity(params, inputs, case="c1")) != ref
+    fit.write_bytes(b"fit")
+    assert digest(job_identity(dict(params, case={"r0": 8.2}), inputs, case="c1")) != ref
+    assert digest(job_identity(params, inputs, case="c2")) != ref
+    assert digest(job_identity(params, inputs, case="c1")) == ref

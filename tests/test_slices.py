@@ -53,13 +53,16 @@ def exact_fit(n, starts):
     return SliceFit(theta, ln_g(n), OTHERS, basis)
 
 
-def test_a_slice_fit_off_the_ridge_is_made_again_with_the_windows(monkeypatch):
+def test_a_slice_fit_off_the_ridge_is_made_again_with_the_windows(monkeypatch, caplog):
     """``case_fit_at`` with a ``refit_drop``: fits without the phase alignment's windows, again
     with them (the better kept) where that fit lies more than refit_drop below the fit made
     nearest in n or failed, and not otherwise. A fake ``fit_model`` whose fit without windows
     sticks 9000 below the ridge at n = 6 (as coverage injection 4's did) and fails at n = 7.
     Fails if the stuck fit is kept, if every fit is made twice (no saving), if the worse of
-    the two is kept, or if a failed fit is not retried."""
+    the two is kept, if a failed fit is not retried, or if the log does not name exactly the
+    refitted nodes and which fit was kept (the job log is the only trace of a refit)."""
+    import logging
+
     import emrigas.fisher as fisher_module
     from emrigas.fisher import FisherError
     from emrigas.slices import case_fit_at
@@ -82,15 +85,23 @@ def test_a_slice_fit_off_the_ridge_is_made_again_with_the_windows(monkeypatch):
         return Fake(n, ridge - (9000.0 if n == 6 and not windows else 0.0))
 
     monkeypatch.setattr(fisher_module, "fit_model", fit_model)
-    fit_at = case_fit_at(None, [], {}, 1e-3, refit_drop=1000.0)
+    log = logging.getLogger("refit-test")
+    fit_at = case_fit_at(None, [], {}, 1e-3, refit_drop=1000.0, log=log)
     got = {}
-    for n in (5.0, 4.0, 6.0, 7.0):
-        start = np.zeros(len(PARAMETERS))
-        start[N] = n
-        got[n] = fit_at(n, [("start", start)]).lnl
+    with caplog.at_level(logging.INFO, logger="refit-test"):
+        for n in (5.0, 4.0, 6.0, 7.0):
+            start = np.zeros(len(PARAMETERS))
+            start[N] = n
+            got[n] = fit_at(n, [("start", start)]).lnl
     assert calls == [(5.0, False), (4.0, False), (6.0, False), (6.0, True), (7.0, False),
                      (7.0, True)]
     assert got == {5.0: -10.0, 4.0: -160.0, 6.0: -160.0, 7.0: -310.0}
+    refits = [r.getMessage() for r in caplog.records if r.name == "refit-test"]
+    assert len(refits) == 2, refits
+    assert refits[0].startswith("fit at n = 6 ") and "ln L -9160.000" in refits[0]
+    assert "made again with them: ln L -160.000; kept: second" in refits[0]
+    assert refits[1].startswith("fit at n = 7 ") and "failed (no positive curvature)" in refits[1]
+    assert refits[1].endswith("kept: second")
 
 
 def test_slices_recover_the_analytic_ridge(tmp_path):

@@ -303,7 +303,10 @@ def test_interrupted_posterior_resumes_exactly_and_only_its_own_checkpoint(tmp_p
     resume would not). (2) Kill again, change the case's r0 and rerun: the checkpoint is
     another run's, so it is removed ("starting ... fresh") and the posterior equals a fresh
     run's with the new r0, inside its own prior and (that run not capped) with its 99%
-    interval of r0 within 0.1 of the new value, clear of the old."""
+    interval of r0 within 0.1 of the new value, clear of the old. (3) Kill again and edit a
+    package module the rule runs (a comment: its bytes, not what it computes): the checkpoint
+    is another code's, so it is removed and the posterior is again the fresh run's (a digest
+    blind to the code would resume it)."""
     import signal
     import time
 
@@ -371,6 +374,17 @@ def test_interrupted_posterior_resumes_exactly_and_only_its_own_checkpoint(tmp_p
         # checkpoint's: at 24deb57 it was [8.201, 8.278] about a best fit at 8.200003
         lo, hi = np.percentile(r0, [0.5, 99.5])
         assert 8.1 < lo and hi < 8.3, (lo, hi)
+
+    (work / target).unlink()
+    kill_after_checkpoint(work)
+    module = work / "workflow/emrigas/rslice.py"
+    module.write_text(module.read_text() + "\n# edited between the kill and the rerun\n")
+    _run(args + ["--rerun-incomplete"], work, check=True)
+    log = (work / "logs/posterior/short_type_II_torque.log").read_text()
+    assert "resuming from checkpoint" not in log
+    assert "removed stale checkpoint" in log and "starting round 1 fresh" in log
+    e, ze, re_ = _posterior(work / target)
+    assert not re_ and np.array_equal(c, e) and zc == ze
 
 
 @pytest.mark.slow

@@ -37,9 +37,10 @@ maxima, ln Z and cost are kept; a posterior still touching after the last round 
 (``contained = False``).
 
 **Checkpoints.** Each round checkpoints every ``checkpoint_every`` seconds to
-``<dir>/round<k>-<digest>.pkl``, where the digest hashes the likelihood's inputs, the sampler
-settings, the seed and the round's box and limits. A rerun resumes only a checkpoint with its own
-digest, says so, and removes any other (stale) checkpoint, saying that it starts fresh. A
+``<dir>/round<k>-<digest>.pkl``, where the digest hashes the job's identity (``job_identity``:
+its params and the content of its input files, code included), the sampler settings, the seed
+and the round's box and limits. A rerun resumes only a checkpoint with its own digest, says so,
+and removes any other (stale) checkpoint, saying that it starts fresh. A
 resumed run gives the same samples and ln Z as an uninterrupted one with the same seed:
 dynesty restores its random state, and the call cap is what was left of it.
 """
@@ -448,6 +449,22 @@ class Posterior:
         if outside_limits(theta, index, lower, upper):
             return -np.inf
         return self.like(theta)
+
+
+def job_identity(params, inputs, **extra):
+    """What a job's checkpoints belong to: its params (every config value its rule reads,
+    ``emrigas.dag``), the sha256 of each input file's content (the package modules the rule
+    runs included) and ``extra`` (its wildcards). An edit to any of them between an
+    interruption and the rerun makes the checkpoints stale instead of resumed; a file rewritten
+    with the same bytes does not. ``params`` and ``inputs`` are name -> value mappings
+    (Snakemake's, or dicts); an input's value is a path or a list of paths."""
+    def sha256(path):
+        with open(path, "rb") as fh:
+            return hashlib.sha256(fh.read()).hexdigest()
+
+    files = {name: [sha256(p) for p in ([paths] if isinstance(paths, str) else paths)]
+             for name, paths in inputs.items()}
+    return {"params": dict(params.items()), "inputs": files, **extra}
 
 
 def digest(identity):

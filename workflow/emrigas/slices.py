@@ -49,7 +49,7 @@ N = INDEX["n"]
 SHARE_DRAWS = 20000
 # ln L below the nearest node's fit at which a slice fit made without the phase alignment's
 # windows is made again with them (``case_fit_at``): about 6 times the largest change of the
-# profile ln L between neighbouring nodes (1 apart in n) measured in the coverage injections.
+# profile ln L between neighbouring fits (per unit of n) measured on coverage injections 1 and 3.
 REFIT_DROP = 1000.0
 
 
@@ -96,7 +96,7 @@ class SliceFitError(RuntimeError):
     """No fit at this n from any start."""
 
 
-def case_fit_at(case_like, explicit, limits, box_floor, refit_drop=None):
+def case_fit_at(case_like, explicit, limits, box_floor, refit_drop=None, log=None):
     """``fit_at(n, starts)`` for ``sample_slices``: the torque model's fit
     (``fisher.fit_model``) with n held at n from each (label, theta) of ``starts``, and the box
     basis of its Fisher matrix and line widths.
@@ -105,15 +105,16 @@ def case_fit_at(case_like, explicit, limits, box_floor, refit_drop=None):
     (``fisher.phase_alignment``). A number: it solves over the whole signal only, and the fit
     is made again with the windows (the better kept) where it failed or lies more than
     ``refit_drop`` below the ln L of the fit made nearest in n (the profile ln L along the
-    ridge changes by at most ~170 per unit of n in the coverage injections; a fit stuck off
-    the ridge lies thousands below). Measured on coverage injections (2026-12-24): over the
-    nodes of injections 1 and 3 (26 alignments from both starts) no window's solution beat the
-    whole-signal one, and without them injection 3's eight node fits reached the same ln L
-    (within 1e-3) in 203 s instead of 450 s; but on injection 4 the fits at n = 5.69-6 without
-    them stuck 9100-9700 below the ridge their neighbours lie on, where the windows had found
-    it (``REFIT_DROP``)."""
+    ridge changed by at most ~170 per unit of n on coverage injections 1 and 3; a fit stuck
+    off the ridge lies thousands below); each such refit is logged to ``log``. Measured on
+    coverage injections (2026-12-24): over the nodes of injections 1 and 3 (26 alignments from
+    both starts) no window's solution beat the whole-signal one, and without them injection
+    3's eight node fits reached the same ln L (within 1e-3) in 203 s instead of 450 s; but on
+    injection 4 the fits at n = 5.69-6 without them stuck 9100-9700 below the ridge their
+    neighbours lie on, where the windows had found it (``REFIT_DROP``)."""
     from .fisher import FisherError, fit_model
 
+    log = log or logging.getLogger(__name__)
     made = []  # (n, ln L) of every fit made
 
     def fit_with(starts, windows):
@@ -128,10 +129,17 @@ def case_fit_at(case_like, explicit, limits, box_floor, refit_drop=None):
         if refit_drop is not None:
             near = min(made, key=lambda f: abs(f[0] - n))[1] if made else -np.inf
             if fit is None or fit.lnl < near - refit_drop:
+                first = f"failed ({err})" if fit is None else f"ln L {fit.lnl:.3f}"
                 again, again_err = fit_with(starts, True)
+                second = (f"failed ({again_err})" if again is None
+                          else f"ln L {again.lnl:.3f}")
                 if again is not None and (fit is None or again.lnl > fit.lnl):
                     fit = again
                 err = err or again_err
+                kept = "neither" if fit is None else "second" if fit is again else "first"
+                log.info("fit at n = %.6g without the phase alignment's windows: %s (nearest "
+                         "fit's ln L %.3f); made again with them: %s; kept: %s", n, first,
+                         near, second, kept)
         if fit is None:
             raise SliceFitError(str(err))
         made.append((n, float(fit.lnl)))

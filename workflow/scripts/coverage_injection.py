@@ -16,6 +16,7 @@ from emrigas.coverage import (coverage_box, draw_injection, fit_center_sigma,
 from emrigas.io import rule_logging, write_netcdf
 from emrigas.likelihood import case_likelihood_from_files
 from emrigas.parameters import INDEX, PARAMETERS, physical_limits
+from emrigas.sampling import job_identity
 from emrigas.slices import (GRID, REFIT_DROP, case_fit_at, cdf_on_grid, combine,
                             sample_slices, slices_dataset)
 
@@ -50,12 +51,13 @@ nodes = np.arange(cov["n_range"][0], cov["n_range"][1] + 0.5 * cov["n_step"], co
 # and the truth's n, where the ridge is inside the box: from there the bisections find where
 # it leaves (between nodes n_step apart it can lie inside the box nowhere but near the truth)
 nodes = np.union1d(nodes[nodes <= cov["n_range"][1]], [truth[N]])
-identity = {"coverage": cov, "index": index, "truth": truth, "noise_seed": noise_seed}
+identity = job_identity(sm.params, sm.input, **dict(sm.wildcards.items()))
 # the slices sample the parameters the case samples directly over the box's range, n held
 lower, upper = box.extent()
 priors = {k: v for k, v in sm.params.priors.items() if k not in explicit and k != "n"}
 priors.update({k: [float(lower[INDEX[k]]), float(upper[INDEX[k]])] for k in explicit})
-fit_at = case_fit_at(like, list(explicit), limits, sm.params.box_floor, refit_drop=REFIT_DROP)
+fit_at = case_fit_at(like, list(explicit), limits, sm.params.box_floor, refit_drop=REFIT_DROP,
+                     log=log)
 slices = sample_slices(like.fast, fit_at, nodes, truth, priors, limits, settings,
                        sm.params.edge, sm.params.checkpoints, identity, seed=index,
                        support=box, refine=cov["support_bisections"],

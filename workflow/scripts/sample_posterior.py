@@ -2,7 +2,6 @@
 own best fit that pass the edge test (emrigas.sampling). Checkpoints live under checkpoints/
 (not declared outputs) and are removed once the posterior is written."""
 
-import hashlib
 import os
 
 import xarray as xr
@@ -10,7 +9,7 @@ import xarray as xr
 from emrigas.io import rule_logging, write_netcdf
 from emrigas.likelihood import case_likelihood_from_files
 from emrigas.parameters import INDEX, physical_limits
-from emrigas.sampling import (fit_box_basis, initial_box, posterior_dataset,
+from emrigas.sampling import (fit_box_basis, initial_box, job_identity, posterior_dataset,
                               sample_with_edge_test)
 
 sm = snakemake  # noqa: F821
@@ -27,12 +26,9 @@ like = case_likelihood_from_files(case, sm.input.trajectory, sm.input.distance, 
 limits = physical_limits(like.flux.spin_range, sm.params.reference_prior)
 fixed = {INDEX["A"]: 0.0, INDEX["n"]: 0.0} if model == "vacuum" else {}
 box = initial_box(best, basis, white, dict(sm.params.priors), limits, fixed)
-# the checkpoint belongs to exactly these inputs (by content), settings and seed
-hashed = ("fit", "trajectory", "distance") + (("noise",) if noise else ())
-identity = {"case": case, "model": model, "waveform": sm.params.waveform,
-            "trajectory": sm.params.trajectory, "flux": sm.params.flux,
-            "inputs": {k: hashlib.sha256(open(sm.input[k], "rb").read()).hexdigest()
-                       for k in hashed}}
+# the checkpoints belong to exactly this job's params and input files (by content, code
+# included), settings and seed
+identity = job_identity(sm.params, sm.input, **dict(sm.wildcards.items()))
 res, box, rounds = sample_with_edge_test(
     like.fast, box, best, settings, dict(sm.params.edge), limits, sm.params.checkpoints,
     identity, seed=seed, checkpoint_every=sm.config["sampler"].get("checkpoint_every", 60),
