@@ -145,6 +145,11 @@ noise:
 # quoted errors) at 100 live points with 8 or 25 slices per move, and at 300 with 8. It agreed
 # within 0.3 at 600 with 8 (two seeds; ~600k calls, 4.4x those at 100) and at 200 or 300 with 25
 # (0.7-1.0 M calls). I(n) weights the nodes, so a bias that differs between them skews n.
+# max_rounds: edge-test runs per slice (sampler.edge's other settings). Where the ridge leaves
+# the box, a slice's fit lies outside it and the mass inside presses on a bound far along a
+# flat direction; a widened bound stops where the box's support ends along it. Injection 4's
+# slice at n = 5 (2026-12-24) still pressed on z10's lower bound after 4 runs (ln I 3.0 below
+# its converged value) and was contained after 7, that bound at the support's end (-560).
 coverage:
   case: case2_analytic
   n_injections: 100
@@ -152,6 +157,7 @@ coverage:
   n_range: [2.0, 8.0]
   n_step: 1.0
   nlive: 600
+  max_rounds: 10
   seed: 2026
   n_bins: 32
 

@@ -6,6 +6,9 @@ follows it) and s_0(n) growing with n. Each slice's integral is then analytic,
 I(n) = g(n) prod_i sqrt(2 pi) s_i(n), and so are the trapezoid rule's ln int L, n's CDF and
 the mixture's CDF of theta_0."""
 
+import logging
+from dataclasses import replace
+
 import numpy as np
 import pytest
 from scipy.stats import norm
@@ -403,3 +406,97 @@ def test_dynesty_can_start_where_its_first_draws_find_enough_points_in_the_suppo
     assert not can_start(6e-4, 60, 3 * start_need(60, 11))
     assert can_start(2.1e-3, 60, 3 * start_need(60, 11))
     assert can_start(1.2e-4, 600, 10) and not can_start(1.2e-5, 600, 10)
+
+
+def test_the_support_reach_of_a_rotated_box_is_its_analytic_extent():
+    """A slice box whose z0, z1 are rotated 45 degrees against theta_0, theta_1 (widths s_0,
+    s_1), with z1 in [1, 2], inside a support of direct coordinates |theta_0 - c_0| <= 3 s_0,
+    |theta_1 - c_1| <= 5 s_1: z0 ranges over [1 - 3 sqrt 2, 4 sqrt 2] (|z0 - z1| <= 3 sqrt 2,
+    |z0 + z1| <= 5 sqrt 2, at z1 = 1 and sqrt 2). phi_S, whitened, is held by the box's own
+    window of pi about the fit, pi / s its reach in its z; n, fixed, outside the support's
+    range leaves no point (NaN). Fails on a transposed or unscaled basis, a dropped direct
+    coordinate or box limit, or the two ends swapped."""
+    from emrigas.slices import support_reach
+
+    c = np.full(len(PARAMETERS), 0.5)
+    s = np.full(len(PARAMETERS), 1e-3)
+    white = [i for i in range(len(PARAMETERS)) if i not in (N, INDEX["phi_K"])]
+    basis = np.zeros((len(PARAMETERS), len(white)))
+    basis[white, np.arange(len(white))] = s[white]
+    r = np.sqrt(0.5)
+    basis[:2, :2] = [[s[0] * r, -s[0] * r], [s[1] * r, s[1] * r]]
+    k_phi = white.index(INDEX["phi_S"])
+    basis[INDEX["phi_S"], k_phi] = 0.25
+    box = initial_box(c, basis, white, {"default_width_sigma": 8.0, "phi_K": [0.0, 1.0]}, {},
+                      {N: 1.5})
+    lower = box.lower.copy()
+    lower[1], upper = 1.0, box.upper.copy()
+    upper[1] = 2.0
+    box = replace(box, lower=lower, upper=upper)
+    spec = {p: [float(c[i] - 60 * s[i]), float(c[i] + 60 * s[i])] for i, p in
+            enumerate(PARAMETERS)}
+    spec.update(lnM1=[float(c[0] - 3 * s[0]), float(c[0] + 3 * s[0])],
+                lnM2=[float(c[1] - 5 * s[1]), float(c[1] + 5 * s[1])], phi_S=[0.0, 2 * np.pi],
+                n=[1.0, 2.0], phi_K=[0.2, 0.7])
+    support = initial_box(c, np.zeros((len(PARAMETERS), 0)), [], spec, {})
+    reach = support_reach(support)
+    assert reach(box, 0) == pytest.approx((1 - 3 * np.sqrt(2), 4 * np.sqrt(2)), abs=1e-6)
+    assert reach(box, k_phi) == pytest.approx((-np.pi / 0.25, np.pi / 0.25), rel=1e-6)
+    assert reach(box, box.lower.size - 1) == pytest.approx((0.2, 0.7), abs=1e-9)  # phi_K
+    outside = replace(box, center=np.where(np.arange(len(PARAMETERS)) == N, 2.5, box.center),
+                      fixed=((N, 2.5),))
+    assert np.all(np.isnan(reach(outside, 0)))
+
+
+def test_a_slice_pressed_on_the_support_s_end_stops_widening_there(tmp_path, caplog):
+    """The fit's box misjudges z1 (L's sd along it is 100, the box's 1), and the support, a
+    slab 3 <= z0 + 0.1 z1 <= 4 with theta_1 <= c_1 + 30 s_1 (z1 <= 30), leaves the fit
+    outside: inside it ln L rises along z1 up to the support's end, so the mass presses on
+    the box's z1 upper bound round after round. Widened 3x to 24 and then clipped at 30 (not
+    72), that bound sits where the support ends, cuts nothing and is not widened again: the
+    slice is contained and ln I is the slab's analytic integral. Fails if widening overshoots
+    the support's end, if a bound at the end keeps being touched (the slice is then flagged
+    after max_rounds), or if the clip lands inside the support (ln I too low)."""
+    from scipy.integrate import quad
+
+    c, d = np.full(len(OTHERS), 0.5), len(OTHERS)
+    s = 1e-3 * np.logspace(0, 1, d)
+    chol = np.diag(s)  # the fit's box basis over the eleven: theta' = c + chol z
+    chol[0, 1] = 0.1 * s[0]
+    sd_z = np.ones(d)
+    sd_z[1] = 100.0
+    cov = chol @ np.diag(sd_z**2) @ chol.T
+    gauss = Gaussian(c, np.linalg.inv(cov))
+
+    def fit_at(n, starts):
+        theta = np.zeros(len(PARAMETERS))
+        theta[OTHERS], theta[N] = c, n
+        basis = np.zeros((len(PARAMETERS), d))
+        basis[OTHERS] = chol
+        return SliceFit(theta, 0.0, OTHERS, basis)
+
+    spec = {PARAMETERS[i]: [float(ci - 60 * si), float(ci + 60 * si)]
+            for i, ci, si in zip(OTHERS, c, s)}
+    spec[PARAMETERS[OTHERS[0]]] = [float(c[0] + 3 * s[0]), float(c[0] + 4 * s[0])]
+    spec[PARAMETERS[OTHERS[1]]] = [float(c[1] - 60 * s[1]), float(c[1] + 30 * s[1])]
+    spec["n"] = [1.0, 2.0]
+    fit = fit_at(1.5, [])
+    support = initial_box(fit.theta, np.zeros((len(PARAMETERS), 0)), [], spec, {})
+    caplog.set_level(logging.INFO)
+    s1, = sample_slices(gauss, fit_at, [1.5], fit.theta, {"default_width_sigma": 8.0}, LIMITS,
+                        dict(SETTINGS, nlive=200), dict(EDGE, widen=3.0, max_rounds=5),
+                        tmp_path, {"test": "slab"}, support=support)
+
+    def slab(z1):  # the mass of z0 ~ N(0, 1) in the slab at z1, times z1's density
+        return (norm.cdf(4 - 0.1 * z1) - norm.cdf(3 - 0.1 * z1)) * norm.pdf(z1, scale=100.0)
+
+    mass = quad(slab, -60.0, 30.0, points=[0.0, 30.0])[0]
+    want = 0.5 * d * np.log(2 * np.pi) + np.sum(np.log(s * sd_z)) + np.log(mass)
+    assert s1.status == "sampled" and s1.contained and s1.rounds == 3
+    assert abs(s1.ln_int_l - want) < 3 * s1.error + 0.05, (s1.ln_int_l, want, s1.error)
+    assert all(support.contains(t) for t, w in zip(s1.theta, s1.weights) if w > 0)
+    z1_bounds = [r.getMessage() for r in caplog.records if " prior z1: " in r.getMessage()]
+    assert z1_bounds == ["round 1 prior z1: [-8, 8]", "round 2 prior z1: [-8, 24]",
+                         "round 3 prior z1: [-8, 30]"]
+    assert any("round 3:" in r.getMessage() and "at the support's end, so cutting nothing: "
+               "[('z1', 'upper'" in r.getMessage() for r in caplog.records)

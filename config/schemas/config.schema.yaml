@@ -221,6 +221,8 @@ properties:
                      description: "consecutive nodes with I = 0 on one side of the truth's n after which the nodes beyond are not computed"}
       seed: {type: integer, minimum: 0, default: 2026, description: "seed of the injections' draws and noise"}
       nlive: {type: integer, minimum: 25, maximum: 10000, description: "live points per slice (default: sampler.nlive)"}
+      max_rounds: {type: integer, minimum: 1, maximum: 20,
+                   description: "edge-test runs at most per slice (default: sampler.edge.max_rounds)"}
       maxcall: {type: integer, minimum: 1000, description: "cap on likelihood calls per slice and round (tests)"}
       n_bins: {type: integer, minimum: 2, maximum: 4096, default: 32,
                description: "heterodyne bins about each injection (no posterior to refine them for; noise.order per bin)"}

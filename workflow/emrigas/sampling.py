@@ -378,9 +378,10 @@ def face_maxima(post, samples, logl, floor, maxiter=40, nearest=FACE_NEAREST,
     return out
 
 
-def widen(box, touched, factor, limits, center):
+def widen(box, touched, factor, limits, center, reach=None):
     """The box with each touched bound moved ``factor`` times further from the best fit (z = 0,
-    or ``center`` for direct coordinates), clipped to the physical limits (then hard)."""
+    or ``center`` for direct coordinates), clipped to the physical limits (then hard) and,
+    given ``reach`` (as in ``sample_with_edge_test``), to where the support ends along it."""
     lo, hi = box.lower.copy(), box.upper.copy()
     hard_lo, hard_hi = box.hard_lower.copy(), box.hard_upper.copy()
     coords = box.coordinates
@@ -402,7 +403,35 @@ def widen(box, touched, factor, limits, center):
             mid = 0.5 * (hi[k] + lo[k])
             lo[k], hi[k] = mid - np.pi, mid + np.pi
             hard_lo[k] = hard_hi[k] = True
-    return replace(box, lower=lo, upper=hi, hard_lower=hard_lo, hard_upper=hard_hi)
+    out = replace(box, lower=lo, upper=hi, hard_lower=hard_lo, hard_upper=hard_hi)
+    if reach is None:
+        return out
+    # clipped in the widened box: the others' new bounds can take the support farther out
+    lo, hi = lo.copy(), hi.copy()
+    for name, side, _ in touched:
+        k = coords.index(name)
+        end_lo, end_hi = reach(out, k)
+        if side == "lower":
+            lo[k] = np.fmax(lo[k], end_lo)  # NaN (no support within the others): unclipped
+        else:
+            hi[k] = np.fmin(hi[k], end_hi)
+    return replace(out, lower=lo, upper=hi)
+
+
+def support_ends(box, touched, reach, rtol=1e-6):
+    """(bounds still touched, bounds at the support's end) of the touched soft bounds: beyond
+    a bound that ``reach(box, k)`` (the support's extent along coordinate k within the box's
+    other bounds) puts within rtol x width of the support's end, no point of the support
+    lies, so the box cuts nothing there however much mass presses on it."""
+    keep, ended = [], []
+    for name, side, frac in touched:
+        k = box.coordinates.index(name)
+        end_lo, end_hi = reach(box, k)
+        tol = rtol * (box.upper[k] - box.lower[k])
+        at_end = (box.lower[k] <= end_lo + tol) if side == "lower" else (
+            box.upper[k] >= end_hi - tol)
+        (ended if at_end else keep).append((name, side, frac))
+    return keep, ended
 
 
 class Posterior:
@@ -713,10 +742,13 @@ class _Counted:
 
 
 def sample_with_edge_test(like, box, center, settings, edge, limits, checkpoint_dir, identity,
-                          seed=0, checkpoint_every=60.0, log=None):
+                          seed=0, checkpoint_every=60.0, log=None, reach=None):
     """Sample the posterior of ``like`` in ``box``, widening touched soft bounds and sampling
     again (module docstring). Returns (results, final box, rounds): ``rounds`` lists per round
-    its box, edge fractions, touched bounds, ln Z, calls and wall time."""
+    its box, edge fractions, touched bounds, ln Z, calls and wall time. ``reach(box, k)``:
+    (lowest, highest) value of coordinate k on the support of ``like`` (where it is finite)
+    within the box's other bounds, where a support smaller than the box ends its posterior
+    (``support_ends``; None: no such support)."""
     log = log or logging.getLogger(__name__)
     rounds = []
     if edge.get("pilot_nlive"):
@@ -734,22 +766,32 @@ def sample_with_edge_test(like, box, center, settings, edge, limits, checkpoint_
             log.info("round %d prior %s: [%.12g, %.12g]", k, name, a, b)
         res, info = run(post, settings, ck, seed, checkpoint_every, log)
         frac = edge_fractions(res["samples"], weights_of(res), box, edge["band"])
-        touched = touching(box, frac, edge["share"], edge.get("peak_share"))
+        touched, ended = touching(box, frac, edge["share"], edge.get("peak_share")), []
+        if reach is not None and touched:
+            touched, ended = support_ends(box, touched, reach)
         log.info("round %d: ln Z = %.3f +- %.3f, %d calls, %.0f s; bounds holding > %.3g of "
-                 "the mass or a density > %s of the peak in their band (mass there): %s", k,
+                 "the mass or a density > %s of the peak in their band (mass there): %s%s", k,
                  res["logz"][-1], res["logzerr"][-1], info["n_likelihood_calls"],
                  info["wall_time_s"], edge["share"], edge.get("peak_share", "(not tested)"),
-                 touched or "none")
+                 touched or "none",
+                 f"; at the support's end, so cutting nothing: {ended}" if ended else "")
         faces = []
         if not touched and edge.get("face_tail"):
             touched, faces, calls = _face_test(post, res, box, frac, edge, log, k)
             info["n_likelihood_calls"] += calls
+            if reach is not None and touched:
+                touched, face_ended = support_ends(box, touched, reach)
+                if face_ended:
+                    log.info("round %d: faces at the support's end, so cutting nothing: %s", k,
+                             [t[:2] for t in face_ended])
+                ended += face_ended
         rounds.append({"box": box, "fractions": frac, "touched": touched, "faces": faces,
+                       "at_support_end": ended,
                        "checkpoint": ck, "logz": float(res["logz"][-1]),
                        "logzerr": float(res["logzerr"][-1]), **info})
         if not touched or k == edge["max_rounds"]:
             return res, box, rounds
-        box = widen(box, touched, edge["widen"], limits, center)
+        box = widen(box, touched, edge["widen"], limits, center, reach)
 
 
 SUMMARY_QUANTILES = {"q025": 0.025, "q05": 0.05, "q16": 0.16, "median": 0.5, "q84": 0.84,

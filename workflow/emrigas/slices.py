@@ -39,7 +39,7 @@ import numpy as np
 from scipy.interpolate import CubicSpline
 
 from .likelihood import FastLikelihood
-from .parameters import INDEX
+from .parameters import INDEX, PARAMETERS
 from .rslice import in_support, support_args
 from .sampling import (initial_box, marginal_on_grid, pilot_box, sample_with_edge_test,
                        scaled_basis, trapezoid_weights, weights_of)
@@ -226,6 +226,67 @@ def cross_section(support, n):
                    fixed=((N, float(n)),))
 
 
+def support_reach(support):
+    """``reach(box, k)`` for ``sampling.sample_with_edge_test``: the lowest and highest value of
+    a box's sampling coordinate k over the points of ``support`` (a ``sampling.Box``: its
+    bounds, as ``Box.contains`` tests them, and its limits) and of the box's own limits,
+    within the box's other bounds. Both sets are linear in the box's coordinates, so each is
+    a linear program; (-inf, inf) where unbounded, (nan, nan) where no point of the support
+    lies within the other bounds. Rows are scaled to their widths, so that the solver's
+    tolerance is relative to each constraint's own range."""
+    from scipy.optimize import linprog
+
+    nw_s = len(support.white)
+    full = set(support.periodic or ())  # an azimuth over its full circle constrains nothing
+    rows, lows, highs = [], [], []
+    if nw_s:
+        inverse = np.linalg.inv(support.basis[list(support.white), :])
+        for r in range(nw_s):
+            g = np.zeros(len(PARAMETERS))
+            g[list(support.white)] = inverse[r]
+            rows.append(g), lows.append(support.lower[r] + g @ support.center)
+            highs.append(support.upper[r] + g @ support.center)
+    for k, i in enumerate(support.direct):
+        if nw_s + k not in full:
+            g = np.zeros(len(PARAMETERS))
+            g[i] = 1.0
+            rows.append(g), lows.append(support.lower[nw_s + k]), highs.append(
+                support.upper[nw_s + k])
+    limits = tuple(support.limits)
+
+    def reach(box, k):
+        nw, nx = len(box.white), box.lower.size
+        # theta = t0 + T x over the box's coordinates x = (z, direct)
+        t_mat = np.zeros((len(PARAMETERS), nx))
+        t_mat[:, :nw] = box.basis
+        t0 = np.array(box.center, float)
+        for j, i in enumerate(box.direct):
+            t_mat[i] = 0.0
+            t_mat[i, nw + j], t0[i] = 1.0, 0.0
+        g_rows, lo, hi = list(rows), list(lows), list(highs)
+        for name, a, b in limits + tuple(box.limits):
+            g = np.zeros(len(PARAMETERS))
+            g[PARAMETERS.index(name)] = 1.0
+            g_rows.append(g), lo.append(a), hi.append(b)
+        g = np.array(g_rows)
+        a_mat, lo, hi = g @ t_mat, np.array(lo) - g @ t0, np.array(hi) - g @ t0
+        scale = np.where(np.isfinite(hi - lo), hi - lo, 1.0)
+        a_mat, lo, hi = a_mat / scale[:, None], lo / scale, hi / scale
+        a_ub = np.vstack([a_mat[np.isfinite(hi)], -a_mat[np.isfinite(lo)]])
+        b_ub = np.concatenate([hi[np.isfinite(hi)], -lo[np.isfinite(lo)]])
+        bounds = [(box.lower[j], box.upper[j]) if j != k else (None, None) for j in range(nx)]
+        ends = []
+        for sign in (1.0, -1.0):
+            cost = np.zeros(nx)
+            cost[k] = sign
+            res = linprog(cost, A_ub=a_ub, b_ub=b_ub, bounds=bounds, method="highs")
+            if res.status == 2:  # infeasible
+                return np.nan, np.nan
+            ends.append(-sign * np.inf if res.status == 3 else float(res.x[k]))
+        return ends[0], ends[1]
+    return reach
+
+
 def sample_slices(lnl, fit_at, nodes, start, priors, limits, settings, edge, checkpoint_dir,
                   identity, seed=0, support=None, refine=0, stop_outside=None, log=None):
     """``Slice`` at each of ``nodes`` (values of n), in increasing n, computed in
@@ -267,6 +328,7 @@ def sample_slices(lnl, fit_at, nodes, start, priors, limits, settings, edge, che
     log = log or logging.getLogger(__name__)
     rng = np.random.default_rng([seed, 7])
     like = lnl if support is None else InsideBox(lnl, support)
+    reach = None if support is None else support_reach(support)
     fitted = []  # (n, theta) of every fit made: the next fit starts from the nearest
 
     def probe(n):
@@ -326,7 +388,7 @@ def sample_slices(lnl, fit_at, nodes, start, priors, limits, settings, edge, che
         res, run_box, rounds = sample_with_edge_test(
             like, box, fit.theta, settings, edge if pilot else dict(edge, pilot_nlive=0), limits,
             os.path.join(checkpoint_dir, f"node{k}"), dict(identity, n=n), seed=seed * 1009 + k,
-            checkpoint_every=1e9, log=log)
+            checkpoint_every=1e9, log=log, reach=reach)
         at = np.array(start, float)
         at[N] = n
         s = Slice(n, "sampled", profile_lnl=float(fit.lnl),

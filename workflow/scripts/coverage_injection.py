@@ -52,6 +52,7 @@ nodes = np.arange(cov["n_range"][0], cov["n_range"][1] + 0.5 * cov["n_step"], co
 # it leaves (between nodes n_step apart it can lie inside the box nowhere but near the truth)
 nodes = np.union1d(nodes[nodes <= cov["n_range"][1]], [truth[N]])
 identity = job_identity(sm.params, sm.input, **dict(sm.wildcards.items()))
+edge = dict(sm.params.edge, **{k: cov[k] for k in ("max_rounds",) if k in cov})
 # the slices sample the parameters the case samples directly over the box's range, n held
 lower, upper = box.extent()
 priors = {k: v for k, v in sm.params.priors.items() if k not in explicit and k != "n"}
@@ -59,7 +60,7 @@ priors.update({k: [float(lower[INDEX[k]]), float(upper[INDEX[k]])] for k in expl
 fit_at = case_fit_at(like, list(explicit), limits, sm.params.box_floor, refit_drop=REFIT_DROP,
                      log=log)
 slices = sample_slices(like.fast, fit_at, nodes, truth, priors, limits, settings,
-                       sm.params.edge, sm.params.checkpoints, identity, seed=index,
+                       edge, sm.params.checkpoints, identity, seed=index,
                        support=box, refine=cov["support_bisections"],
                        stop_outside=cov["stop_outside"], log=log)
 mix = combine(slices, rng=np.random.default_rng([cov["seed"], index, 2]), support=box)
@@ -82,7 +83,7 @@ ds = slices_dataset(slices, mix, {"case": sm.params.case_name, "injection_index"
                                   "nn_over_n_dof": noise.attrs["nn_over_n_dof"],
                                   "draws": tries, "sampler_settings": settings,
                                   "truth_in_its_node_box": in_box,
-                                  "edge_test": dict(sm.params.edge), "seed": index},
+                                  "edge_test": edge, "seed": index},
                     seed=index)
 pu = {"units": "see parameter_units"}
 ds["injection"] = ("parameter", truth, dict(pu, long_name="true parameters"))
@@ -107,7 +108,7 @@ log.info("n: truth %.3f, posterior 5/50/95%% %s; ln int L %.3f +- %.3f; %d calls
 log.info("ln L at %d prior draws: median %.4g below the best sample; %.4f of them within 12 "
          "of it", below.size, np.median(below), np.mean(below < 12.0))
 write_netcdf(ds, sm.output.injection, config={"coverage": cov, "case": base_case,
-                                              "sampler": settings, "edge": dict(sm.params.edge),
+                                              "sampler": settings, "edge": edge,
                                               "priors": priors,
                                               "waveform": sm.params.waveform,
                                               "heterodyne": het},
