@@ -119,6 +119,23 @@ def test_gaussian_cut_by_its_box_is_widened_until_contained(tmp_path):
 
 
 @pytest.mark.slow
+def test_a_widened_box_dynesty_cannot_start_in_ends_the_edge_test(tmp_path, caplog):
+    """The cut box of the previous test, where ``can_run`` says dynesty could not start in any
+    box reaching below z3 = -2 (a thin support, as coverage injection 4's slice at n = 6 had
+    after nine rounds, when dynesty raised): the edge test stops after the first round and
+    returns it, flagged as touching, with a warning. Fails if the widened box is run anyway
+    or the last round's result is not the one returned."""
+    mu, like, box = _cut_box()
+    res, last, rounds = sample_with_edge_test(like, box, mu, SETTINGS, dict(EDGE, widen=3.0),
+                                              {}, tmp_path, {"test": "cannot"}, seed=3,
+                                              can_run=lambda b: b.lower[3] > -2.0)
+    assert len(rounds) == 1 and [t[:2] for t in rounds[0]["touched"]] == [("z3", "lower")]
+    assert last.lower[3] == -1.0 and res["logz"][-1] == rounds[0]["logz"]
+    assert any("too little of the support for dynesty to start" in r.getMessage()
+               for r in caplog.records)
+
+
+@pytest.mark.slow
 def test_pilot_moves_the_cut_bound_before_the_first_round(tmp_path):
     """The same cut box with a pilot: the pilot (in the box widened 3x) finds the mass below
     the cut and moves only that bound out, so the first full round is contained (a pilot

@@ -742,13 +742,15 @@ class _Counted:
 
 
 def sample_with_edge_test(like, box, center, settings, edge, limits, checkpoint_dir, identity,
-                          seed=0, checkpoint_every=60.0, log=None, reach=None):
+                          seed=0, checkpoint_every=60.0, log=None, reach=None, can_run=None):
     """Sample the posterior of ``like`` in ``box``, widening touched soft bounds and sampling
     again (module docstring). Returns (results, final box, rounds): ``rounds`` lists per round
     its box, edge fractions, touched bounds, ln Z, calls and wall time. ``reach(box, k)``:
     (lowest, highest) value of coordinate k on the support of ``like`` (where it is finite)
     within the box's other bounds, where a support smaller than the box ends its posterior
-    (``support_ends``; None: no such support)."""
+    (``support_ends``; None: no such support). ``can_run(box)``: whether dynesty can start in a
+    widened box (where ln L is finite on too little of it, dynesty raises); where it cannot,
+    the last run's result is returned, still touching."""
     log = log or logging.getLogger(__name__)
     rounds = []
     if edge.get("pilot_nlive"):
@@ -791,7 +793,13 @@ def sample_with_edge_test(like, box, center, settings, edge, limits, checkpoint_
                        "logzerr": float(res["logzerr"][-1]), **info})
         if not touched or k == edge["max_rounds"]:
             return res, box, rounds
-        box = widen(box, touched, edge["widen"], limits, center, reach)
+        wider = widen(box, touched, edge["widen"], limits, center, reach)
+        if can_run is not None and not can_run(wider):
+            log.warning("round %d: its box widened at %s holds too little of the support for "
+                        "dynesty to start; stopping with round %d's result, still touching",
+                        k + 1, [t[:2] for t in touched], k)
+            return res, box, rounds
+        box = wider
 
 
 SUMMARY_QUANTILES = {"q025": 0.025, "q05": 0.05, "q16": 0.16, "median": 0.5, "q84": 0.84,

@@ -329,6 +329,10 @@ def sample_slices(lnl, fit_at, nodes, start, priors, limits, settings, edge, che
     rng = np.random.default_rng([seed, 7])
     like = lnl if support is None else InsideBox(lnl, support)
     reach = None if support is None else support_reach(support)
+
+    def can_run(box):  # a widened box can hold too little of a thin support (injection 4)
+        share = support_fraction(box, support, np.random.default_rng([seed, 8]), SHARE_DRAWS)
+        return can_start(share, settings["nlive"], 10)
     fitted = []  # (n, theta) of every fit made: the next fit starts from the nearest
 
     def probe(n):
@@ -388,7 +392,8 @@ def sample_slices(lnl, fit_at, nodes, start, priors, limits, settings, edge, che
         res, run_box, rounds = sample_with_edge_test(
             like, box, fit.theta, settings, edge if pilot else dict(edge, pilot_nlive=0), limits,
             os.path.join(checkpoint_dir, f"node{k}"), dict(identity, n=n), seed=seed * 1009 + k,
-            checkpoint_every=1e9, log=log, reach=reach)
+            checkpoint_every=1e9, log=log, reach=reach,
+            can_run=None if support is None else can_run)
         at = np.array(start, float)
         at[N] = n
         s = Slice(n, "sampled", profile_lnl=float(fit.lnl),
