@@ -25,6 +25,20 @@ def test_provenance_attributes(tmp_path):
         assert back.attrs["code"] == "emrigas" and back.attrs["git_commit"]
 
 
+def test_the_commit_recorded_is_the_one_the_job_imported(tmp_path, monkeypatch):
+    """A job that runs while the work tree moves to another commit records the commit of the
+    code it imported: with the repository's commit changed after import (``git_commit`` now
+    answering another hash), the file still names the import's. Fails if the commit is
+    looked up when the file is written, as it was until 2026-12-24."""
+    import emrigas.io as io
+
+    assert io.COMMIT_AT_IMPORT.removesuffix("-dirty") == io.git_commit().removesuffix("-dirty")
+    monkeypatch.setattr(io, "git_commit", lambda root=None: "f" * 40)
+    path = write_netcdf(_dataset(), tmp_path / "ok.nc")
+    with xr.open_dataset(path) as back:
+        assert back.attrs["git_commit"] == io.COMMIT_AT_IMPORT != "f" * 40
+
+
 @pytest.mark.parametrize("where", ["variable", "coordinate"])
 def test_units_required_on_variables_and_coordinates(tmp_path, where):
     ds = _dataset()

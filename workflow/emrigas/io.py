@@ -1,8 +1,8 @@
 """netCDF input/output with units and provenance.
 
 Every file the workflow writes goes through ``write_netcdf``: each variable and coordinate must
-carry a ``units`` attribute, and the file gets provenance attributes (code version and git
-commit, the config values used as JSON, and the source of any input table; no timestamp, so
+carry a ``units`` attribute, and the file gets provenance attributes (code version and the git
+commit of the code the job imported, the config values used as JSON, and the source of any input table; no timestamp, so
 reruns are bit-identical). The
 file is written to a temporary name and renamed, so an interrupted job leaves nothing
 half-written behind.
@@ -30,6 +30,11 @@ def git_commit(root=None):
         return "unknown"
 
 
+# The commit of the code this process imported: a job that runs while the work tree moves on
+# records the code it ran, not the commit at the moment it writes its file.
+COMMIT_AT_IMPORT = git_commit()
+
+
 def library_versions():
     """Versions of the libraries whose numerics the products depend on."""
     from importlib.metadata import PackageNotFoundError, version
@@ -47,7 +52,7 @@ def provenance(config=None, inputs=None, **extra):
     """Provenance attributes: code version, commit, libraries, the CPU and kernel pins the
     job ran with (``numerics``), config used and input sources."""
     # No creation time: the same inputs and code give the same file, bit for bit.
-    attrs = {"code": "emrigas", "code_version": __version__, "git_commit": git_commit(),
+    attrs = {"code": "emrigas", "code_version": __version__, "git_commit": COMMIT_AT_IMPORT,
              "library_versions": json.dumps(library_versions(), sort_keys=True),
              "numerics": numerics_description()}
     if config is not None:
