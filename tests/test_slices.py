@@ -354,6 +354,18 @@ class Gaussian:
         return float(-0.5 * x @ self.prec @ x)
 
 
+def fixed_fit(c, chol):
+    """A ``fit_at`` whose fit at every n is theta' = c with the box basis chol (theta' = c +
+    chol z over the eleven), ln L 0 there."""
+    def fit_at(n, starts):
+        theta = np.zeros(len(PARAMETERS))
+        theta[OTHERS], theta[N] = c, n
+        basis = np.zeros((len(PARAMETERS), len(OTHERS)))
+        basis[OTHERS] = chol
+        return SliceFit(theta, 0.0, OTHERS, basis)
+    return fit_at
+
+
 def test_a_slice_cut_through_its_centre_by_the_support_integrates_the_orthant(tmp_path):
     """A Gaussian L over the eleven parameters with correlations (a random rotation, widths
     over three decades) and a support whose faces pass through its centre in theta_0 and
@@ -371,12 +383,7 @@ def test_a_slice_cut_through_its_centre_by_the_support_integrates_the_orthant(tm
     gauss = Gaussian(c, np.linalg.inv(cov))
     rho = cov[0, 1] / (marg[0] * marg[1])
 
-    def fit_at(n, starts):
-        theta = np.zeros(len(PARAMETERS))
-        theta[OTHERS], theta[N] = c, n
-        basis = np.zeros((len(PARAMETERS), d))
-        basis[OTHERS] = chol
-        return SliceFit(theta, 0.0, OTHERS, basis)
+    fit_at = fixed_fit(c, chol)
 
     spec = {PARAMETERS[i]: [float(ci - 60 * m), float(ci + 60 * m)]
             for i, ci, m in zip(OTHERS, c, marg)}
@@ -468,12 +475,7 @@ def test_a_slice_pressed_on_the_support_s_end_stops_widening_there(tmp_path, cap
     cov = chol @ np.diag(sd_z**2) @ chol.T
     gauss = Gaussian(c, np.linalg.inv(cov))
 
-    def fit_at(n, starts):
-        theta = np.zeros(len(PARAMETERS))
-        theta[OTHERS], theta[N] = c, n
-        basis = np.zeros((len(PARAMETERS), d))
-        basis[OTHERS] = chol
-        return SliceFit(theta, 0.0, OTHERS, basis)
+    fit_at = fixed_fit(c, chol)
 
     spec = {PARAMETERS[i]: [float(ci - 60 * si), float(ci + 60 * si)]
             for i, ci, si in zip(OTHERS, c, s)}
