@@ -7,6 +7,7 @@ I(n) = g(n) prod_i sqrt(2 pi) s_i(n), and so are the trapezoid rule's ln int L, 
 the mixture's CDF of theta_0."""
 
 import logging
+import re
 from dataclasses import replace
 
 import numpy as np
@@ -16,7 +17,7 @@ from scipy.stats import norm
 from emrigas.parameters import INDEX, PARAMETERS
 from emrigas.sampling import initial_box, marginal_on_grid, trapezoid_weights
 from emrigas.slices import (GRID, Slice, SliceFit, SliceFitError, can_start, cdf_on_grid,
-                            combine, node_order, sample_slices, start_need)
+                            cell_spread, combine, node_order, sample_slices, start_need)
 
 N = INDEX["n"]
 OTHERS = [i for i in range(len(PARAMETERS)) if i != N]
@@ -194,6 +195,76 @@ def test_cdf_on_grid_of_a_linear_density_and_its_quantiles():
     assert cdf_on_grid(x, ln_z, -1.0) == 0.0 and cdf_on_grid(x, ln_z, 3.0) == 1.0
     _, _, q = marginal_on_grid(x[1:], ln_z[1:], np.zeros(4), probs=(0.2, 0.7))
     assert [cdf_on_grid(x[1:], ln_z[1:], v) for v in q] == pytest.approx([0.2, 0.7], rel=1e-12)
+
+
+def test_cell_spread_is_the_trapezoid_rule_s_error_on_an_exponential_fall():
+    """On an I(n) exponential in each cell (ln I linear: the log-linear rule exact) the
+    spread of each cell is |its trapezoid integral - its integral by quadrature| / the
+    trapezoid rule's whole integral; a cell with I = 0 at one node is all in doubt, one with
+    I = 0 at both none, and a flat I none. Fails if the log-linear integral divides by the
+    wrong fall, or takes the lower node's I for the higher's, if the shares are not of the
+    whole grid's mass, or if a node with I = 0 gives NaN."""
+    from scipy.integrate import quad
+
+    x = np.array([0.0, 0.5, 1.5, 1.75])
+    ln_i = np.array([-3.0, 0.0, -9.0, -9.2])
+    z = np.exp(ln_i)
+    trap = 0.5 * np.diff(x) * (z[1:] + z[:-1])
+    exact = [quad(lambda t: np.exp(np.interp(t, x, ln_i)), a, b)[0] for a, b in zip(x, x[1:])]
+    assert cell_spread(x, ln_i) == pytest.approx(np.abs(trap - exact) / trap.sum(), rel=1e-9)
+    assert cell_spread(x - 7.0, ln_i + 700.0) == pytest.approx(cell_spread(x, ln_i), rel=1e-9)
+    edge = cell_spread([0.0, 1.0, 2.0, 3.0], [0.0, -0.5, -np.inf, -np.inf])
+    assert edge[1] == pytest.approx(0.5 * np.exp(-0.5) / (0.5 * (1 + np.exp(-0.5)) + 0.5
+                                                          * np.exp(-0.5)), rel=1e-12)
+    assert edge[2] == 0.0 and np.all(np.isfinite(edge))
+    assert np.all(cell_spread([0.0, 1.0, 3.0], [2.0, 2.0, 2.0]) == 0.0)
+
+
+def ln_g_steep(n):  # n's marginal a Gaussian of sd 0.12 about 1.5: I falls by 35 over a unit
+    return -0.5 * ((n - 1.5) / 0.12) ** 2
+
+
+def lnl_steep(theta):
+    return lnl(theta) - ln_g(theta[N]) + ln_g_steep(theta[N])
+
+
+def steep_fit(n, starts):
+    return replace(exact_fit(n, starts), lnl=ln_g_steep(n))
+
+
+def test_a_steep_fall_of_i_between_nodes_is_sampled_down_to_the_finest_spacing(tmp_path,
+                                                                               caplog):
+    """The ridge with an n marginal of sd 0.12 about 1.5 on nodes 0.5, 1.5, 2.5: the
+    trapezoid rule's ramp from 1.5 to each neighbour puts ~0.4 of the mass more than 0.5
+    away. With three bisections and max_spread 0.02, each cell next to the peak gets sampled
+    nodes at its middle down to 1/8 and the cells whose I is ~0 at both nodes (ln I < -8)
+    none; the CDF of n with I exact at the nodes is then within 0.04 of the Gaussian's (0.031
+    measured: nodes ~1 sd apart at the peak), and each added node's ln I within 3 of its
+    errors of the analytic one; the cells still above max_spread at the finest spacing (at
+    the peak, where neither rule is exact) are named in a warning. Fails if cells are not bisected (CDF 0.3 off),
+    bisected where no mass is in doubt, below the finest spacing, if a bisection's node is
+    not merged into the grid, or if the cells left in doubt go unreported."""
+    slices = sample_slices(lnl_steep, steep_fit, [0.5, 1.5, 2.5], steep_fit(1.5, []).theta,
+                           {"default_width_sigma": 8.0}, LIMITS, SETTINGS, EDGE, tmp_path,
+                           {"test": "steep"}, refine=3, max_spread=0.02)
+    ns = np.array([s.n for s in slices])
+    assert {s.status for s in slices} == {"sampled"}
+    assert np.all(np.diff(ns) >= 1 / 8 - 1e-12)
+    assert set(ns) >= {1.0, 1.25, 1.375, 1.625, 1.75, 2.0}
+    assert not np.any((ns > 0.5) & (ns < 1.0)) and not np.any((ns > 2.0) & (ns < 2.5))
+    for s in slices:
+        assert abs(s.ln_int_l - (ln_i(s.n) - ln_g(s.n) + ln_g_steep(s.n))) < 3 * s.error + 0.05
+    exact = [ln_i(n) - ln_g(n) + ln_g_steep(n) for n in ns]
+    check = np.linspace(1.0, 2.0, 21)
+    assert max(abs(cdf_on_grid(ns, exact, v) - norm.cdf(v, 1.5, 0.12)) for v in check) < 0.04
+    coarse = [0.5, 1.5, 2.5]
+    assert max(abs(cdf_on_grid(coarse, [exact[list(ns).index(n)] for n in coarse], v)
+                   - norm.cdf(v, 1.5, 0.12)) for v in check) > 0.2
+    spread = cell_spread(ns, [s.ln_int_l for s in slices])
+    named = {f"[{a:.5g}, {b:.5g}]" for a, b, v in zip(ns, ns[1:], spread) if v > 0.02}
+    left, = [r.getMessage() for r in caplog.records if r.levelname == "WARNING"]
+    assert left.startswith("cells of n at the finest spacing (0.125)") and named
+    assert set(re.findall(r"\[[^]]*\]", left)) == named
 
 
 def test_node_order_walks_out_from_the_start_and_a_failed_fit_is_left_out(tmp_path):

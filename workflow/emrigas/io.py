@@ -2,10 +2,9 @@
 
 Every file the workflow writes goes through ``write_netcdf``: each variable and coordinate must
 carry a ``units`` attribute, and the file gets provenance attributes (code version and the git
-commit of the code the job imported, the config values used as JSON, and the source of any input table; no timestamp, so
-reruns are bit-identical). The
-file is written to a temporary name and renamed, so an interrupted job leaves nothing
-half-written behind.
+commit of the code the job imported, the config values used as JSON, and the source of any
+input table; no timestamp, so reruns are bit-identical). The file is written to a temporary
+name and renamed, so an interrupted job leaves nothing half-written behind.
 """
 
 import json

@@ -782,13 +782,11 @@ def sample_with_edge_test(like, box, center, settings, edge, limits, checkpoint_
             touched, faces, calls = _face_test(post, res, box, frac, edge, log, k)
             info["n_likelihood_calls"] += calls
             if reach is not None and touched:
-                touched, face_ended = support_ends(box, touched, reach)
-                if face_ended:
+                touched, ended = support_ends(box, touched, reach)
+                if ended:
                     log.info("round %d: faces at the support's end, so cutting nothing: %s", k,
-                             [t[:2] for t in face_ended])
-                ended += face_ended
+                             [t[:2] for t in ended])
         rounds.append({"box": box, "fractions": frac, "touched": touched, "faces": faces,
-                       "at_support_end": ended,
                        "checkpoint": ck, "logz": float(res["logz"][-1]),
                        "logzerr": float(res["logzerr"][-1]), **info})
         if not touched or k == edge["max_rounds"]:

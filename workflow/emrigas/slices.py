@@ -244,14 +244,16 @@ def support_reach(support):
         for r in range(nw_s):
             g = np.zeros(len(PARAMETERS))
             g[list(support.white)] = inverse[r]
-            rows.append(g), lows.append(support.lower[r] + g @ support.center)
+            rows.append(g)
+            lows.append(support.lower[r] + g @ support.center)
             highs.append(support.upper[r] + g @ support.center)
     for k, i in enumerate(support.direct):
         if nw_s + k not in full:
             g = np.zeros(len(PARAMETERS))
             g[i] = 1.0
-            rows.append(g), lows.append(support.lower[nw_s + k]), highs.append(
-                support.upper[nw_s + k])
+            rows.append(g)
+            lows.append(support.lower[nw_s + k])
+            highs.append(support.upper[nw_s + k])
     limits = tuple(support.limits)
 
     def reach(box, k):
@@ -267,7 +269,9 @@ def support_reach(support):
         for name, a, b in limits + tuple(box.limits):
             g = np.zeros(len(PARAMETERS))
             g[PARAMETERS.index(name)] = 1.0
-            g_rows.append(g), lo.append(a), hi.append(b)
+            g_rows.append(g)
+            lo.append(a)
+            hi.append(b)
         g = np.array(g_rows)
         a_mat, lo, hi = g @ t_mat, np.array(lo) - g @ t0, np.array(hi) - g @ t0
         scale = np.where(np.isfinite(hi - lo), hi - lo, 1.0)
@@ -287,8 +291,28 @@ def support_reach(support):
     return reach
 
 
+def cell_spread(x, ln_i):
+    """Per cell of the grid x (increasing; ln I at its nodes, -inf where I = 0), how much of
+    the n marginal's mass is in doubt there: |the cell's integral with I linear (the
+    trapezoid rule) - with ln I linear (exact where I falls exponentially)| / the trapezoid
+    rule's integral over the grid. The two agree where I changes little across a cell; where
+    it falls from its peak to ~0 between two nodes the trapezoid rule puts half the higher
+    node's I times the cell's width there, the log-linear rule about that / the fall in ln I,
+    and nothing between the nodes tells which is nearer the truth."""
+    x, ln_i = np.asarray(x, float), np.asarray(ln_i, float)
+    z = np.exp(ln_i - np.max(ln_i))
+    linear = 0.5 * np.diff(x) * (z[1:] + z[:-1])
+    with np.errstate(invalid="ignore", divide="ignore"):  # -inf - -inf where I = 0 at both
+        drop = ln_i[:-1] - ln_i[1:]
+        exponential = np.where(np.abs(drop) > 1e-6, np.diff(x) * (z[:-1] - z[1:]) / drop,
+                               linear)
+    exponential = np.where(np.isfinite(drop), exponential, 0.0)  # I = 0 at one node or both
+    return np.abs(linear - exponential) / linear.sum()
+
+
 def sample_slices(lnl, fit_at, nodes, start, priors, limits, settings, edge, checkpoint_dir,
-                  identity, seed=0, support=None, refine=0, stop_outside=None, log=None):
+                  identity, seed=0, support=None, refine=0, stop_outside=None,
+                  max_spread=None, log=None):
     """``Slice`` at each of ``nodes`` (values of n), in increasing n, computed in
     ``node_order`` from ``start``'s n: ``fit_at(n, starts)`` (a ``SliceFit``;
     ``case_fit_at``) from ``start`` (12-vector) and from the nearest fit already made, each
@@ -320,7 +344,12 @@ def sample_slices(lnl, fit_at, nodes, start, priors, limits, settings, edge, che
     bisections (fits and support tests only) locate the crossing, and the two nodes that
     bracket it are added to the grid (each sampled, or I = 0 where its box misses the
     support); the new neighbours are tested in turn, down to the median node spacing /
-    2^refine. With ``stop_outside``, once that many consecutive nodes on one side of the
+    2^refine. With ``max_spread`` too, a cell between two sampled nodes whose ``cell_spread``
+    exceeds it (I falls too steeply across it for the trapezoid rule) gets a sampled node at
+    its middle, and so on down to the same spacing, the cell in most doubt first: coverage
+    injection 4's I(n) fell from its peak (at n = 5) to e^-11100 of it (at n = 6), and the
+    trapezoid rule's and the log-linear rule's u(n) were 0.42 and 0.67 on those nodes.
+    With ``stop_outside``, once that many consecutive nodes on one side of the
     start have I = 0 (or no fit), the nodes beyond them are not computed and left out of the
     grid (I = 0 there too: this assumes that the ridge does not come back into the support
     farther out, as the template's ridge, monotonic in each parameter along n, does not).
@@ -431,22 +460,49 @@ def sample_slices(lnl, fit_at, nodes, start, priors, limits, settings, edge, che
         """(test of a probe, whether a passes it) that tells a's side of an edge from b's:
         the fit inside the support (a failed fit counts as outside), else the slice's box
         meeting it (I > 0 on one side, 0 on the other); None if a and b are on one side."""
+        if support is None:
+            return None
         if inside(a) != inside(b):
             return (lambda probed: support.contains(probed[0].theta)), inside(a)
         if {a.status, b.status} == {"sampled", "outside the support"}:
             return (lambda probed: probed[2]), a.status == "sampled"
         return None
 
+    def spreads(line):
+        """``cell_spread`` of each cell of the grid between two sampled nodes, by (n_a, n_b)."""
+        grid = [s for s in line if s.status in GRID]
+        if not max_spread or len(grid) < 2:
+            return {}
+        spread = cell_spread([s.n for s in grid], [s.ln_int_l for s in grid])
+        return {(a.n, b.n): v for a, b, v in zip(grid, grid[1:], spread)
+                if a.status == b.status == "sampled"}
+
     # the grid's typical spacing: an extra node (the coverage test's truth) leaves it as it is
     spacing = np.median(np.diff(np.unique(nodes))) if len(nodes) > 1 else 0.0
     refined = set()
     # each pair is refined once and its brackets are closer: a guard, not a limit
-    for _ in range(8 * len(nodes) + 8) if refine and support is not None else ():
+    finest = 1.01 * spacing / 2 ** refine
+    for _ in range(8 * len(nodes) + 8) if refine else ():
         line = sorted((s for s in done if s.status != "not computed"), key=lambda s: s.n)
-        pairs = [(a, b) for a, b in zip(line, line[1:]) if (a.n, b.n) not in refined
-                 and b.n - a.n > 1.01 * spacing / 2 ** refine and crossing(a, b)]
-        if not pairs:
+        wide = [(a, b) for a, b in zip(line, line[1:])
+                if (a.n, b.n) not in refined and b.n - a.n > finest]
+        pairs = [(a, b) for a, b in wide if crossing(a, b)]
+        spread = spreads(line)
+        steep = sorted(((spread[a.n, b.n], a, b) for a, b in wide
+                        if (a.n, b.n) in spread and spread[a.n, b.n] > max_spread),
+                       key=lambda t: -t[0])
+        if not pairs and not steep:
             break
+        if not pairs:
+            doubt, a, b = steep[0]
+            refined.add((a.n, b.n))
+            mid = 0.5 * (a.n + b.n)
+            log.info("ln I changes by %+.4g from n = %.5g to %.5g, where %.3g of the n "
+                     "marginal's mass is in doubt; a node at n = %.5g", b.ln_int_l - a.ln_int_l,
+                     a.n, b.n, doubt, mid)
+            done.append(settle(mid, k))
+            k += 1
+            continue
         a, b = pairs[0]
         refined.add((a.n, b.n))
         test, a_passes = crossing(a, b)
@@ -474,7 +530,13 @@ def sample_slices(lnl, fit_at, nodes, start, priors, limits, settings, edge, che
             if side in added:
                 done.append(settle(n, k, added[side]))
                 k += 1
-    return sorted(done, key=lambda s: s.n)
+    done.sort(key=lambda s: s.n)
+    left = {cell: v for cell, v in spreads(done).items() if v > max_spread}
+    if left:
+        log.warning("cells of n at the finest spacing (%.4g) with more of the n marginal's mass "
+                    "in doubt than %.3g: %s", finest / 1.01, max_spread,
+                    ", ".join(f"[{a:.5g}, {b:.5g}] {v:.3g}" for (a, b), v in left.items()))
+    return done
 
 
 def cdf_on_grid(x, ln_z, value):

@@ -16,7 +16,7 @@ rule coverage_injection:
         case=lambda wc: case_keys(config["cases"][COVERAGE["case"]], INSPIRAL_KEYS, SKY_KEYS),
         coverage=select(COVERAGE, ["case", "half_width_sigma", "n_range", "n_step",
                                     "support_bisections", "stop_outside", "seed", "nlive",
-                                    "maxcall", "n_bins", "max_rounds"]),
+                                    "maxcall", "n_bins", "max_rounds", "max_cell_spread"]),
         flux=FLUX,
         trajectory=TOLERANCES,
         waveform=LIKELIHOOD,

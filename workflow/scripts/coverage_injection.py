@@ -17,7 +17,7 @@ from emrigas.io import rule_logging, write_netcdf
 from emrigas.likelihood import case_likelihood_from_files
 from emrigas.parameters import INDEX, PARAMETERS, physical_limits
 from emrigas.sampling import job_identity
-from emrigas.slices import (GRID, REFIT_DROP, case_fit_at, cdf_on_grid, combine,
+from emrigas.slices import (GRID, REFIT_DROP, case_fit_at, cdf_on_grid, cell_spread, combine,
                             sample_slices, slices_dataset)
 
 sm = snakemake  # noqa: F821
@@ -62,11 +62,13 @@ fit_at = case_fit_at(like, list(explicit), limits, sm.params.box_floor, refit_dr
 slices = sample_slices(like.fast, fit_at, nodes, truth, priors, limits, settings,
                        edge, sm.params.checkpoints, identity, seed=index,
                        support=box, refine=cov["support_bisections"],
-                       stop_outside=cov["stop_outside"], log=log)
+                       stop_outside=cov["stop_outside"], max_spread=cov["max_cell_spread"],
+                       log=log)
 mix = combine(slices, rng=np.random.default_rng([cov["seed"], index, 2]), support=box)
 u = truth_quantiles(mix.theta, mix.weights, truth)
 kept = [s for s in slices if s.status in GRID]
 u[N] = cdf_on_grid([s.n for s in kept], [s.ln_int_l for s in kept], truth[N])
+in_doubt = float(np.sum(cell_spread([s.n for s in kept], [s.ln_int_l for s in kept])))
 at_truth = [s for s in slices if s.n == truth[N]]
 in_box = int(at_truth[0].holds_start) if at_truth else -1
 if in_box != 1:
@@ -83,6 +85,7 @@ ds = slices_dataset(slices, mix, {"case": sm.params.case_name, "injection_index"
                                   "nn_over_n_dof": noise.attrs["nn_over_n_dof"],
                                   "draws": tries, "sampler_settings": settings,
                                   "truth_in_its_node_box": in_box,
+                                  "n_mass_in_doubt": in_doubt,
                                   "edge_test": edge, "seed": index},
                     seed=index)
 pu = {"units": "see parameter_units"}
@@ -102,8 +105,9 @@ ds["prior_draw"] = ("prior_draw", np.arange(below.size), {"units": "1"})
 log.info("quantiles of the truth: %s; ln L(truth) %.3f, %.2f below the best sample, above "
          "%.3f of the posterior mass", dict(zip(PARAMETERS, np.round(u, 3).tolist())),
          lnl_truth, best - lnl_truth, v)
-log.info("n: truth %.3f, posterior 5/50/95%% %s; ln int L %.3f +- %.3f; %d calls over %d "
-         "nodes", truth[N], np.round(mix.n_quantiles, 3).tolist(), mix.ln_int_l, mix.error,
+log.info("n: truth %.3f, posterior 5/50/95%% %s (%.3g of its mass in doubt on the grid); "
+         "ln int L %.3f +- %.3f; %d calls over %d nodes", truth[N],
+         np.round(mix.n_quantiles, 3).tolist(), in_doubt, mix.ln_int_l, mix.error,
          ds.attrs["n_likelihood_calls"], len(slices))
 log.info("ln L at %d prior draws: median %.4g below the best sample; %.4f of them within 12 "
          "of it", below.size, np.median(below), np.mean(below < 12.0))

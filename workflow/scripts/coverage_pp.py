@@ -14,7 +14,7 @@ from emrigas.plotting import pp_figure, save_figure
 sm = snakemake  # noqa: F821
 log = rule_logging(sm)
 
-quantiles, lnl_quantiles, truths, snr, calls, below, in_box = [], [], [], [], [], [], []
+quantiles, lnl_quantiles, truths, snr, calls, below, in_box, doubt = ([] for _ in range(8))
 for path in sm.input.injections:
     with xr.open_dataset(path) as ds:
         names = [str(n) for n in ds["parameter"].values]
@@ -25,6 +25,7 @@ for path in sm.input.injections:
         calls.append(int(ds.attrs["n_likelihood_calls"]))
         below.append(ds["prior_draw_lnl_below_best"].values)
         in_box.append(int(ds.attrs["truth_in_its_node_box"]))
+        doubt.append(float(ds.attrs["n_mass_in_doubt"]))
 q, v = np.array(quantiles), np.array(lnl_quantiles)
 p, combined = ks_pvalues(q)
 p_lnl = float(ks_pvalues(v[:, None])[0][0])
@@ -52,6 +53,10 @@ ds = xr.Dataset(
      "truth_in_its_node_box": ("injection", np.array(in_box, np.int8), {
          "units": "1", "long_name": "the slice at the true n was sampled in a box holding the "
          "truth: 1, 0 (its quantiles are bounded by the box), -1 not sampled"}),
+     "n_mass_in_doubt": ("injection", doubt, {
+         "units": "1", "long_name": "share of the n marginal's mass in cells that the trapezoid "
+         "and log-linear rules integrate differently (emrigas.slices.cell_spread, summed): "
+         "the scale of u(n)'s error from the n grid"}),
      "ks_pvalue": ("parameter", p, {"units": "1", "long_name": "KS test against U[0, 1]"}),
      "truth_lnl_quantile": ("injection", v, {"units": "1", "long_name":
                             "posterior mass with ln L below the truth's (emrigas.coverage)"})},
