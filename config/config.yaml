@@ -150,13 +150,16 @@ noise:
 # flat direction; a widened bound stops where the box's support ends along it. Injection 4's
 # slice at n = 5 (2026-12-24) still pressed on z10's lower bound after 4 runs (ln I 3.0 below
 # its converged value) and was contained after 7, that bound at the support's end (-560).
-# max_cell_spread: where I(n) falls steeply between two sampled nodes, the trapezoid rule (I
-# linear) and the log-linear rule disagree on the cell's mass (emrigas.slices.cell_spread);
+# max_cell_spread: where I(n) falls steeply between two contained slices, the trapezoid rule
+# (I linear) and the log-linear rule disagree on the cell's mass (emrigas.slices.cell_spread);
 # above this share of the n marginal a node is sampled at the cell's middle, down to n_step /
-# 2^support_bisections. Injection 4's cell [5, 6] (2026-12-24: ln I 0.29 and 11100 below the
-# peak) held 0.385 of the mass by the one rule and ~0 by the other, so u(n) was 0.42 or 0.67;
-# its cell [4.197, 4.788] (ln I 1.0 and 0 below) 0.032. A systematic shift of u below 0.02
-# is a sixth of the KS test's 5% critical distance at 100 injections (0.134).
+# 2^support_bisections. On injection 4's nodes (ccc0b71) the cell [5, 6] held 0.385 of the
+# mass by the one rule and ~0 by the other (u(n) 0.42 or 0.67), but its node at 6 was still
+# touching its box. At 3d5946d, which refined next to such slices too, the node it added at
+# 4.49, between two contained nodes within 1 of the peak, came out 1.0e4 below them and still
+# touching: a sampling failure, not a fall of I, so cells beside a touching slice are not
+# refined. A systematic shift of u below 0.02 is a sixth of the KS test's 5% critical
+# distance at 100 injections (0.136).
 coverage:
   case: case2_analytic
   n_injections: 100

@@ -220,6 +220,32 @@ def test_cell_spread_is_the_trapezoid_rule_s_error_on_an_exponential_fall():
     assert np.all(cell_spread([0.0, 1.0, 3.0], [2.0, 2.0, 2.0]) == 0.0)
 
 
+def test_only_cells_between_contained_slices_count_as_measured_falls():
+    """``cells_in_doubt`` on a grid of sampled slices, one still touching its box (its ln I
+    1e4 below its neighbours', as coverage injection 4's at n = 4.49 was), and a node
+    outside the support: the cells on either side of the touching slice are returned but not
+    as measured (sampling there would chase a sampling failure), the steep cell between two
+    contained slices is, in most doubt first; a cell within max_spread, and the cell at the
+    support's edge (the edge bisections' business), are not returned. Fails if a touching
+    slice's cells are refined, if the order is not by doubt, or if cells are not those of
+    the grid in n order."""
+    from emrigas.slices import cells_in_doubt
+
+    def node(n, ln_i, contained=True, status="sampled"):
+        return Slice(n, status, ln_int_l=ln_i, contained=contained)
+
+    outside = "outside the support"
+    grid = [node(4.8, 0.0), node(4.2, -1.0), node(4.5, -1e4, contained=False),
+            node(5.0, -0.3), node(6.0, -1.1e4), node(7.0, -np.inf, status=outside),
+            node(3.9, -np.inf, status=outside), node(3.0, -0.9, status="fit failed")]
+    grid.sort(key=lambda s: s.n)
+    # trapezoid masses 0.055 (the edge cell), 0.055, 0.15, 0.174, 0.37 and 0 (of 0.805): the
+    # log-linear rule gives the 5th cell ~0 (doubt 0.46), the 3rd and 2nd too (0.19, 0.069),
+    # the 4th 0.173 (0.002)
+    got = [(a.n, b.n, m, round(v, 2)) for v, a, b, m in cells_in_doubt(grid, 0.02)]
+    assert got == [(5.0, 6.0, True, 0.46), (4.5, 4.8, False, 0.19), (4.2, 4.5, False, 0.07)]
+
+
 def ln_g_steep(n):  # n's marginal a Gaussian of sd 0.12 about 1.5: I falls by 35 over a unit
     return -0.5 * ((n - 1.5) / 0.12) ** 2
 

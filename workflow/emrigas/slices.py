@@ -310,6 +310,22 @@ def cell_spread(x, ln_i):
     return np.abs(linear - exponential) / linear.sum()
 
 
+def cells_in_doubt(slices, max_spread):
+    """The cells between neighbouring sampled slices of the grid (``slices`` with a status in
+    GRID, in increasing n) whose ``cell_spread`` exceeds ``max_spread``, in most doubt first:
+    (spread, slice a, slice b, whether both were contained). Only a cell between two
+    contained slices measures I's fall: a slice still touching its box has an ln I that can
+    lie far below the truth (coverage injection 4 at 3d5946d: at n = 4.49, 1.0e4 below its
+    neighbours 0.3 away on either side, which were contained within 1 of the peak)."""
+    grid = [s for s in slices if s.status in GRID]
+    if not max_spread or len(grid) < 2:
+        return []
+    spread = cell_spread([s.n for s in grid], [s.ln_int_l for s in grid])
+    cells = [(v, a, b, bool(a.contained and b.contained)) for a, b, v in
+             zip(grid, grid[1:], spread) if a.status == b.status == "sampled" and v > max_spread]
+    return sorted(cells, key=lambda c: -c[0])
+
+
 def sample_slices(lnl, fit_at, nodes, start, priors, limits, settings, edge, checkpoint_dir,
                   identity, seed=0, support=None, refine=0, stop_outside=None,
                   max_spread=None, log=None):
@@ -344,9 +360,10 @@ def sample_slices(lnl, fit_at, nodes, start, priors, limits, settings, edge, che
     bisections (fits and support tests only) locate the crossing, and the two nodes that
     bracket it are added to the grid (each sampled, or I = 0 where its box misses the
     support); the new neighbours are tested in turn, down to the median node spacing /
-    2^refine. With ``max_spread`` too, a cell between two sampled nodes whose ``cell_spread``
-    exceeds it (I falls too steeply across it for the trapezoid rule) gets a sampled node at
-    its middle, and so on down to the same spacing, the cell in most doubt first: coverage
+    2^refine. With ``max_spread`` too, a cell between two contained sampled nodes whose
+    ``cell_spread`` exceeds it (I falls too steeply across it for the trapezoid rule) gets a
+    sampled node at its middle, and so on down to the same spacing, the cell in most doubt
+    first (``cells_in_doubt``; cells left in doubt are named in warnings): coverage
     injection 4's I(n) fell from its peak (at n = 5) to e^-11100 of it (at n = 6), and the
     trapezoid rule's and the log-linear rule's u(n) were 0.42 and 0.67 on those nodes.
     With ``stop_outside``, once that many consecutive nodes on one side of the
@@ -468,15 +485,6 @@ def sample_slices(lnl, fit_at, nodes, start, priors, limits, settings, edge, che
             return (lambda probed: probed[2]), a.status == "sampled"
         return None
 
-    def spreads(line):
-        """``cell_spread`` of each cell of the grid between two sampled nodes, by (n_a, n_b)."""
-        grid = [s for s in line if s.status in GRID]
-        if not max_spread or len(grid) < 2:
-            return {}
-        spread = cell_spread([s.n for s in grid], [s.ln_int_l for s in grid])
-        return {(a.n, b.n): v for a, b, v in zip(grid, grid[1:], spread)
-                if a.status == b.status == "sampled"}
-
     # the grid's typical spacing: an extra node (the coverage test's truth) leaves it as it is
     spacing = np.median(np.diff(np.unique(nodes))) if len(nodes) > 1 else 0.0
     refined = set()
@@ -487,10 +495,9 @@ def sample_slices(lnl, fit_at, nodes, start, priors, limits, settings, edge, che
         wide = [(a, b) for a, b in zip(line, line[1:])
                 if (a.n, b.n) not in refined and b.n - a.n > finest]
         pairs = [(a, b) for a, b in wide if crossing(a, b)]
-        spread = spreads(line)
-        steep = sorted(((spread[a.n, b.n], a, b) for a, b in wide
-                        if (a.n, b.n) in spread and spread[a.n, b.n] > max_spread),
-                       key=lambda t: -t[0])
+        open_cells = {(a.n, b.n) for a, b in wide}
+        steep = [(v, a, b) for v, a, b, measured in cells_in_doubt(line, max_spread)
+                 if measured and (a.n, b.n) in open_cells]
         if not pairs and not steep:
             break
         if not pairs:
@@ -531,11 +538,14 @@ def sample_slices(lnl, fit_at, nodes, start, priors, limits, settings, edge, che
                 done.append(settle(n, k, added[side]))
                 k += 1
     done.sort(key=lambda s: s.n)
-    left = {cell: v for cell, v in spreads(done).items() if v > max_spread}
-    if left:
-        log.warning("cells of n at the finest spacing (%.4g) with more of the n marginal's mass "
-                    "in doubt than %.3g: %s", finest / 1.01, max_spread,
-                    ", ".join(f"[{a:.5g}, {b:.5g}] {v:.3g}" for (a, b), v in left.items()))
+    left = cells_in_doubt(done, max_spread)
+    for measured, why in ((True, f"at the finest spacing ({finest / 1.01:.4g})"),
+                          (False, "next to a slice still touching its box (ln I a lower "
+                                  "bound there; not refined)")):
+        cells = [f"[{a.n:.5g}, {b.n:.5g}] {v:.3g}" for v, a, b, m in left if m == measured]
+        if cells:
+            log.warning("cells of n %s with more of the n marginal's mass in doubt than %.3g: "
+                        "%s", why, max_spread, ", ".join(cells))
     return done
 
 
