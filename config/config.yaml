@@ -157,8 +157,8 @@ noise:
 # mass by the one rule and ~0 by the other (u(n) 0.42 or 0.67), but its node at 6 was still
 # touching its box. At 3d5946d, which refined next to such slices too, the node it added at
 # 4.49, between two contained nodes within 1 of the peak, came out 1.0e4 below them and still
-# touching: a sampling failure, not a fall of I, so cells beside a touching slice are not
-# refined. A systematic shift of u below 0.02 is a sixth of the KS test's 5% critical
+# touching: not a smooth fall of I (docs/physics.md section 14), so cells beside a touching
+# slice are not refined. A systematic shift of u below 0.02 is a sixth of the KS test's 5% critical
 # distance at 100 injections (0.136).
 coverage:
   case: case2_analytic
