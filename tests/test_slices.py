@@ -17,7 +17,8 @@ from scipy.stats import norm
 from emrigas.parameters import INDEX, PARAMETERS
 from emrigas.sampling import initial_box, marginal_on_grid, trapezoid_weights
 from emrigas.slices import (GRID, Slice, SliceFit, SliceFitError, can_start, cdf_on_grid,
-                            cell_spread, combine, node_order, sample_slices, start_need)
+                            cell_spread, cells_in_doubt, combine, node_order, sample_slices,
+                            start_need)
 
 N = INDEX["n"]
 OTHERS = [i for i in range(len(PARAMETERS)) if i != N]
@@ -229,8 +230,6 @@ def test_only_cells_between_contained_slices_count_as_measured_falls():
     support's edge (the edge bisections' business), are not returned. Fails if a touching
     slice's cells are refined, if the order is not by doubt, or if cells are not those of
     the grid in n order."""
-    from emrigas.slices import cells_in_doubt
-
     def node(n, ln_i, contained=True, status="sampled"):
         return Slice(n, status, ln_int_l=ln_i, contained=contained)
 
@@ -267,9 +266,10 @@ def test_a_steep_fall_of_i_between_nodes_is_sampled_down_to_the_finest_spacing(t
     none; the CDF of n with I exact at the nodes is then within 0.04 of the Gaussian's (0.031
     measured: nodes ~1 sd apart at the peak), and each added node's ln I within 3 of its
     errors of the analytic one; the cells still above max_spread at the finest spacing (at
-    the peak, where neither rule is exact) are named in a warning. Fails if cells are not bisected (CDF 0.3 off),
-    bisected where no mass is in doubt, below the finest spacing, if a bisection's node is
-    not merged into the grid, or if the cells left in doubt go unreported."""
+    the peak, where neither rule is exact) are named in a warning. Fails if cells are not
+    bisected (CDF 0.3 off), bisected where no mass is in doubt, below the finest spacing, if
+    a bisection's node is not merged into the grid, or if the cells left in doubt go
+    unreported."""
     slices = sample_slices(lnl_steep, steep_fit, [0.5, 1.5, 2.5], steep_fit(1.5, []).theta,
                            {"default_width_sigma": 8.0}, LIMITS, SETTINGS, EDGE, tmp_path,
                            {"test": "steep"}, refine=3, max_spread=0.02)
