@@ -599,3 +599,84 @@ def test_a_slice_pressed_on_the_support_s_end_stops_widening_there(tmp_path, cap
                          "round 3 prior z1: [-8, 30]"]
     assert any("round 3:" in r.getMessage() and "at the support's end, so cutting nothing: "
                "[('z1', 'upper'" in r.getMessage() for r in caplog.records)
+
+
+# A valley that bends: theta_0 is 40 times wider than the ridge's other widths and theta_1's
+# centre moves with it by VALLEY_BEND (theta_0 - c_0)^2, 10 widths of theta_1 at theta_0 one of
+# its widths from c_0.
+VALLEY_WIDTH = 0.04
+VALLEY_BEND = 10 * 1e-3 / VALLEY_WIDTH ** 2
+
+
+def valley_widths(n):
+    s = widths(n)
+    s[0] = VALLEY_WIDTH
+    return s
+
+
+def lnl_valley(theta):
+    n = theta[N]
+    d = theta[OTHERS] - centre(n)
+    d[1] -= VALLEY_BEND * d[0] ** 2
+    return float(ln_g(n) - 0.5 * np.sum((d / valley_widths(n)) ** 2))
+
+
+def valley_fit(n, starts):
+    fit = exact_fit(n, starts)
+    fit.basis[OTHERS, np.arange(len(OTHERS))] = valley_widths(n)
+    return fit
+
+
+def valley_support(n):
+    """A support of direct coordinates whose theta_0 runs from 2 to 2.2 of the valley's
+    widths above its centre (the fit outside it), theta_1 +-60 widths about the ridge (the
+    valley 40-48.4 above it there), the rest +-30, n in [1, 2]."""
+    c, s = centre(n), valley_widths(n)
+    spec = {PARAMETERS[i]: [float(c[k] - 30 * s[k]), float(c[k] + 30 * s[k])]
+            for k, i in enumerate(OTHERS)}
+    spec[PARAMETERS[OTHERS[0]]] = [float(c[0] + 2.0 * s[0]), float(c[0] + 2.2 * s[0])]
+    spec[PARAMETERS[OTHERS[1]]] = [float(c[1] - 60 * s[1]), float(c[1] + 60 * s[1])]
+    spec["n"] = [1.0, 2.0]
+    return initial_box(valley_fit(n, []).theta, np.zeros((len(PARAMETERS), 0)), [], spec, {})
+
+
+def test_the_support_s_highest_point_is_the_analytic_constrained_maximum():
+    """``fit_in_support`` from the fit, outside the support: theta_0 on the support's face
+    (2 widths from c_0: ln L 2 below the fit) and theta_1 on the valley there, 40 of its
+    widths from the fit. Fails if the start is not taken into the support, if a constraint's
+    sign or offset is wrong, or if the search stops on the support's face without following
+    the valley along it."""
+    from emrigas.slices import fit_in_support
+
+    fit, support = valley_fit(1.5, []), valley_support(1.5)
+    assert not support.contains(fit.theta)
+    theta, value = fit_in_support(lnl_valley, fit, support, [fit.theta])
+    c, s = centre(1.5), valley_widths(1.5)
+    assert support.contains(theta)
+    assert (theta[OTHERS[0]] - c[0]) / s[0] == pytest.approx(2.0, abs=1e-5)
+    assert (theta[OTHERS[1]] - c[1]) / s[1] == pytest.approx(40.0, abs=1e-2)
+    assert value == pytest.approx(ln_g(1.5) - 2.0, abs=1e-4)
+
+
+def test_a_slice_whose_fit_lies_outside_the_support_is_sampled_about_its_highest_point(
+        tmp_path, caplog):
+    """The valley's slice at n = 1.5 with its fit outside the support (coverage injection 4's
+    case: its fits at n = 4.49-5.13 lay outside the prior's box, a point inside 0.25-0.7 below
+    them): ln I is the analytic integral over the support (theta_0's Gaussian from 2 to 2.2
+    widths, the rest whole). A box about the fit reaches theta_1 only +-8 widths about the
+    ridge, 32 short of the valley inside the support, and its ln I lies hundreds below: the
+    test fails without the recentring, or if the slice's fit is not the point inside."""
+    support = valley_support(1.5)
+    start = valley_fit(1.5, []).theta
+    start[OTHERS[0]] += 2.1 * VALLEY_WIDTH  # a truth inside the support, off the valley
+    with caplog.at_level(logging.INFO, logger="emrigas.slices"):
+        s, = sample_slices(lnl_valley, valley_fit, [1.5], start, {"default_width_sigma": 8.0},
+                           LIMITS, dict(SETTINGS, nlive=200), EDGE, tmp_path, {"test": "valley"},
+                           support=support)
+    want = (ln_g(1.5) + np.sum(np.log(np.sqrt(2 * np.pi) * valley_widths(1.5)))
+            + np.log(norm.cdf(2.2) - norm.cdf(2.0)))
+    assert s.status == "sampled" and s.contained
+    assert abs(s.ln_int_l - want) < 3 * s.error + 0.3
+    assert support.contains(s.theta_fit) and s.profile_lnl == pytest.approx(ln_g(1.5) - 2.0,
+                                                                             abs=1e-4)
+    assert "centred on the highest point found inside, 2 below" in caplog.text

@@ -51,6 +51,13 @@ SHARE_DRAWS = 20000
 # windows is made again with them (``case_fit_at``): about 6 times the largest change of the
 # profile ln L between neighbouring fits (per unit of n) measured on coverage injections 1 and 3.
 REFIT_DROP = 1000.0
+# ln L below a slice's fit outside the prior's support within which the support's highest
+# point found (``fit_in_support``) takes the fit's place as its box's centre: coverage
+# injection 4's fits at n = 4.49-5.13 lay outside the box with a point inside 0.25-0.7 below
+# them, which boxes about the fits missed (I = 0, or 1e4 below their neighbours); a slice
+# whose best point inside lies 100 below the others' holds e^-100 of their mass, unless its
+# posterior is e^100 times wider.
+CENTRE_DROP = 100.0
 
 
 class InsideBox:
@@ -226,6 +233,54 @@ def cross_section(support, n):
                    fixed=((N, float(n)),))
 
 
+def fit_in_support(lnl, fit, support, starts, margin=1e-7):
+    """The highest ``lnl`` found inside ``support`` (a box of direct coordinates, the coverage
+    test's kind) at the n of ``fit`` (a ``SliceFit`` outside it), varying ``fit.free``:
+    SLSQP in the fit's box coordinates z (theta = fit.theta + basis z, in which ln L is about
+    quadratic with unit widths) with the support's bounds, moved in by ``margin`` of their
+    widths, as linear constraints, from each of ``starts`` (12-vectors) taken to the
+    support's point nearest it in z. ln L there is far from quadratic and has other maxima,
+    so each start is a local search: (theta, ln L) of the best, or None for a support of
+    whitened coordinates or if no search ends at a finite ln L inside the support."""
+    from scipy.optimize import LinearConstraint, lsq_linear, minimize
+
+    if support.white:
+        return None
+    free = list(fit.free)
+    lower, upper = support.extent()
+    circle = {support.direct[k - len(support.white)] for k in support.periodic or ()}
+    rows = [j for j, i in enumerate(free) if i not in circle]
+    pad = margin * (upper - lower)
+    lo, hi = (lower + pad)[free][rows], (upper - pad)[free][rows]
+    basis = fit.basis[free, :]
+    inverse = np.linalg.inv(basis)
+
+    def theta_of(z):
+        out = np.array(fit.theta, float)
+        out[free] += basis @ z
+        return out
+
+    def objective(z):
+        value = lnl(theta_of(z))
+        return -value if np.isfinite(value) else 1e12  # outside the template's domain
+
+    constraint = LinearConstraint(basis[rows], lo - fit.theta[free][rows],
+                                  hi - fit.theta[free][rows])
+    best = None
+    for start in starts:
+        y = np.array(start, float)[free]
+        y[rows] = lsq_linear(inverse[:, rows], inverse[:, rows] @ y[rows], bounds=(lo, hi),
+                             method="bvls").x
+        res = minimize(objective, inverse @ (y - fit.theta[free]), method="SLSQP",
+                       constraints=[constraint],
+                       options={"maxiter": 500, "ftol": 1e-9, "eps": 1e-4})
+        theta = theta_of(res.x)
+        value = lnl(theta)
+        if support.contains(theta) and np.isfinite(value) and (best is None or value > best[1]):
+            best = (theta, float(value))
+    return best
+
+
 def support_reach(support):
     """``reach(box, k)`` for ``sampling.sample_with_edge_test``: the lowest and highest value of
     a box's sampling coordinate k over the points of ``support`` (a ``sampling.Box``: its
@@ -337,8 +392,11 @@ def sample_slices(lnl, fit_at, nodes, start, priors, limits, settings, edge, che
     own (``seed`` * 1009 + node index: the slices' ln Z errors are independent, as
     ``sampling.marginal_on_grid`` assumes).
 
-    ``support`` (a ``sampling.Box``): ln L is -inf outside it, and a slice whose fit lies
-    outside it and whose box has none of 2000 test points inside has I = 0. Where the
+    ``support`` (a ``sampling.Box``): ln L is -inf outside it. A slice whose fit lies
+    outside it is centred on the support's highest point found at its n where that lies
+    within CENTRE_DROP of the fit (``fit_in_support``; that point is then the slice's fit),
+    and a slice whose fit still lies outside and whose box has none of 2000 test points
+    inside has I = 0. Where the
     support's cross-section at n (``cross_section``) is the smaller box, the slice is sampled
     in it instead (a weak signal, whose fit's box is wider than the prior), and so is the
     start's own slice when its fit's box misses the support (a weak signal's fit can leave
@@ -380,6 +438,28 @@ def sample_slices(lnl, fit_at, nodes, start, priors, limits, settings, edge, che
         share = support_fraction(box, support, np.random.default_rng([seed, 8]), SHARE_DRAWS)
         return can_start(share, settings["nlive"], 10)
     fitted = []  # (n, theta) of every fit made: the next fit starts from the nearest
+    recentred = []  # (n, the fit's theta, the support's point its slice is centred on)
+
+    def centred(n, fit, start_here):
+        """``fit``, outside the support, or the support's highest point found
+        (``fit_in_support``) in its place where that lies within CENTRE_DROP of it: from the
+        support's points nearest the fit and the start, and from the nearest recentred
+        slice's point moved with the ridge (by the change of the fits)."""
+        starts = [fit.theta, start_here]
+        if recentred:
+            near_n, near_fit, near_point = min(recentred, key=lambda r: abs(r[0] - n))
+            starts.append(near_point + fit.theta - near_fit)
+        found = fit_in_support(lnl, fit, support, starts)
+        if found is None or found[1] < fit.lnl - CENTRE_DROP:
+            log.info("slice n = %.4g: its fit (ln L %.3f) lies outside the prior's support, "
+                     "the highest point found inside %s", n, fit.lnl,
+                     "none" if found is None else f"{fit.lnl - found[1]:.4g} below it")
+            return fit
+        recentred.append((n, fit.theta, found[0]))
+        log.info("slice n = %.4g: its fit (ln L %.3f) lies outside the prior's support; its box "
+                 "is centred on the highest point found inside, %.4g below", n, fit.lnl,
+                 fit.lnl - found[1])
+        return replace(fit, theta=found[0], lnl=found[1])
 
     def probe(n):
         """(fit, box, whether the box meets the support, whether to run the pilot) at n;
@@ -395,6 +475,8 @@ def sample_slices(lnl, fit_at, nodes, start, priors, limits, settings, edge, che
             moved.append((label + " moved to this n", theta))
         fit = fit_at(n, moved)
         fitted.append((n, fit.theta))
+        if support is not None and not support.contains(fit.theta):
+            fit = centred(n, fit, moved[-1][1])
         box = initial_box(fit.theta, fit.basis, fit.free, priors, limits, {N: n})
         # the cross-section's bounds are all hard, so a pilot there would move none of them
         cross = cross_section(support, n) if support is not None else None
