@@ -371,7 +371,8 @@ def cells_in_doubt(slices, max_spread):
     (spread, slice a, slice b, whether both were contained). Only a cell between two
     contained slices measures I's fall: a slice still touching its box has an ln I that can
     lie far below the truth (coverage injection 4 at 3d5946d: at n = 4.49, 1.0e4 below its
-    neighbours 0.3 away on either side, which were contained within 1 of the peak)."""
+    neighbours 0.3 away on either side, which were contained within 1.3 of the peak; its box
+    about a fit outside the prior missed a point inside 0.5 below that fit)."""
     grid = [s for s in slices if s.status in GRID]
     if not max_spread or len(grid) < 2:
         return []
@@ -421,9 +422,10 @@ def sample_slices(lnl, fit_at, nodes, start, priors, limits, settings, edge, che
     2^refine. With ``max_spread`` too, a cell between two contained sampled nodes whose
     ``cell_spread`` exceeds it (I falls too steeply across it for the trapezoid rule) gets a
     sampled node at its middle, and so on down to the same spacing, the cell in most doubt
-    first (``cells_in_doubt``; cells left in doubt are named in warnings): coverage
-    injection 4's I(n) fell from its peak (at n = 5) to e^-11100 of it (at n = 6), and the
-    trapezoid rule's and the log-linear rule's u(n) were 0.42 and 0.67 on those nodes.
+    first (``cells_in_doubt``; cells left in doubt are named in warnings): on coverage
+    injection 4's nodes at ccc0b71, where ln I fell by 1.1e4 from n = 5 to a slice at n = 6
+    that still touched its box, the trapezoid rule's and the log-linear rule's u(n) were 0.42
+    and 0.67.
     With ``stop_outside``, once that many consecutive nodes on one side of the
     start have I = 0 (or no fit), the nodes beyond them are not computed and left out of the
     grid (I = 0 there too: this assumes that the ridge does not come back into the support
@@ -571,7 +573,8 @@ def sample_slices(lnl, fit_at, nodes, start, priors, limits, settings, edge, che
     spacing = np.median(np.diff(np.unique(nodes))) if len(nodes) > 1 else 0.0
     refined = set()
     # each pair is refined once and its brackets are closer: a guard, not a limit
-    finest = 1.01 * spacing / 2 ** refine
+    floor = spacing / 2 ** refine
+    finest = 1.01 * floor
     for _ in range(8 * len(nodes) + 8) if refine else ():
         line = sorted((s for s in done if s.status != "not computed"), key=lambda s: s.n)
         wide = [(a, b) for a, b in zip(line, line[1:])
@@ -621,7 +624,7 @@ def sample_slices(lnl, fit_at, nodes, start, priors, limits, settings, edge, che
                 k += 1
     done.sort(key=lambda s: s.n)
     left = cells_in_doubt(done, max_spread)
-    for measured, why in ((True, f"at the finest spacing ({finest / 1.01:.4g})"),
+    for measured, why in ((True, f"at the finest spacing ({floor:.4g})"),
                           (False, "next to a slice still touching its box (ln I a lower "
                                   "bound there; not refined)")):
         cells = [f"[{a.n:.5g}, {b.n:.5g}] {v:.3g}" for v, a, b, m in left if m == measured]

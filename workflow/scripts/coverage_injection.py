@@ -66,9 +66,9 @@ slices = sample_slices(like.fast, fit_at, nodes, truth, priors, limits, settings
                        log=log)
 mix = combine(slices, rng=np.random.default_rng([cov["seed"], index, 2]), support=box)
 u = truth_quantiles(mix.theta, mix.weights, truth)
-kept = [s for s in slices if s.status in GRID]
-u[N] = cdf_on_grid([s.n for s in kept], [s.ln_int_l for s in kept], truth[N])
-in_doubt = float(np.sum(cell_spread([s.n for s in kept], [s.ln_int_l for s in kept])))
+grid_n, grid_ln_i = zip(*[(s.n, s.ln_int_l) for s in slices if s.status in GRID])
+u[N] = cdf_on_grid(grid_n, grid_ln_i, truth[N])
+in_doubt = float(np.sum(cell_spread(grid_n, grid_ln_i)))
 at_truth = [s for s in slices if s.n == truth[N]]
 in_box = int(at_truth[0].holds_start) if at_truth else -1
 if in_box != 1:
