@@ -16,9 +16,9 @@ from scipy.stats import norm
 
 from emrigas.parameters import INDEX, PARAMETERS
 from emrigas.sampling import initial_box, marginal_on_grid, trapezoid_weights
-from emrigas.slices import (GRID, Slice, SliceFit, SliceFitError, can_start, cdf_on_grid,
-                            cell_spread, cells_in_doubt, combine, node_order, sample_slices,
-                            start_need)
+from emrigas.slices import (CENTRE_DROP, GRID, Slice, SliceFit, SliceFitError, can_start,
+                            cdf_on_grid, cell_spread, cells_in_doubt, combine, node_order,
+                            sample_slices, start_need)
 
 N = INDEX["n"]
 OTHERS = [i for i in range(len(PARAMETERS)) if i != N]
@@ -672,7 +672,7 @@ def test_a_slice_whose_fit_lies_outside_the_support_is_sampled_about_its_highest
     with caplog.at_level(logging.INFO, logger="emrigas.slices"):
         s, = sample_slices(lnl_valley, valley_fit, [1.5], start, {"default_width_sigma": 8.0},
                            LIMITS, dict(SETTINGS, nlive=200), EDGE, tmp_path, {"test": "valley"},
-                           support=support)
+                           support=support, centre_drop=CENTRE_DROP)
     want = (ln_g(1.5) + np.sum(np.log(np.sqrt(2 * np.pi) * valley_widths(1.5)))
             + np.log(norm.cdf(2.2) - norm.cdf(2.0)))
     assert s.status == "sampled" and s.contained

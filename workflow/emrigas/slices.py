@@ -384,7 +384,7 @@ def cells_in_doubt(slices, max_spread):
 
 def sample_slices(lnl, fit_at, nodes, start, priors, limits, settings, edge, checkpoint_dir,
                   identity, seed=0, support=None, refine=0, stop_outside=None,
-                  max_spread=None, log=None):
+                  max_spread=None, centre_drop=None, log=None):
     """``Slice`` at each of ``nodes`` (values of n), in increasing n, computed in
     ``node_order`` from ``start``'s n: ``fit_at(n, starts)`` (a ``SliceFit``;
     ``case_fit_at``) from ``start`` (12-vector) and from the nearest fit already made, each
@@ -393,11 +393,11 @@ def sample_slices(lnl, fit_at, nodes, start, priors, limits, settings, edge, che
     own (``seed`` * 1009 + node index: the slices' ln Z errors are independent, as
     ``sampling.marginal_on_grid`` assumes).
 
-    ``support`` (a ``sampling.Box``): ln L is -inf outside it. A slice whose fit lies
-    outside it is centred on the support's highest point found at its n where that lies
-    within CENTRE_DROP of the fit (``fit_in_support``; that point is then the slice's fit),
-    and a slice whose fit still lies outside and whose box has none of 2000 test points
-    inside has I = 0. Where the
+    ``support`` (a ``sampling.Box``): ln L is -inf outside it. With ``centre_drop`` (the
+    coverage test's CENTRE_DROP), a slice whose fit lies outside it is centred on the
+    support's highest point found at its n where that lies within ``centre_drop`` of the fit
+    (``fit_in_support``; that point is then the slice's fit). A slice whose fit lies outside
+    and whose box has none of 2000 test points inside has I = 0. Where the
     support's cross-section at n (``cross_section``) is the smaller box, the slice is sampled
     in it instead (a weak signal, whose fit's box is wider than the prior), and so is the
     start's own slice when its fit's box misses the support (a weak signal's fit can leave
@@ -444,7 +444,7 @@ def sample_slices(lnl, fit_at, nodes, start, priors, limits, settings, edge, che
 
     def centred(n, fit, start_here):
         """``fit``, outside the support, or the support's highest point found
-        (``fit_in_support``) in its place where that lies within CENTRE_DROP of it: from the
+        (``fit_in_support``) in its place where that lies within centre_drop of it: from the
         support's points nearest the fit and the start, and from the nearest recentred
         slice's point moved with the ridge (by the change of the fits)."""
         starts = [fit.theta, start_here]
@@ -452,7 +452,7 @@ def sample_slices(lnl, fit_at, nodes, start, priors, limits, settings, edge, che
             near_n, near_fit, near_point = min(recentred, key=lambda r: abs(r[0] - n))
             starts.append(near_point + fit.theta - near_fit)
         found = fit_in_support(lnl, fit, support, starts)
-        if found is None or found[1] < fit.lnl - CENTRE_DROP:
+        if found is None or found[1] < fit.lnl - centre_drop:
             log.info("slice n = %.4g: its fit (ln L %.3f) lies outside the prior's support, "
                      "the highest point found inside %s", n, fit.lnl,
                      "none" if found is None else f"{fit.lnl - found[1]:.4g} below it")
@@ -477,7 +477,7 @@ def sample_slices(lnl, fit_at, nodes, start, priors, limits, settings, edge, che
             moved.append((label + " moved to this n", theta))
         fit = fit_at(n, moved)
         fitted.append((n, fit.theta))
-        if support is not None and not support.contains(fit.theta):
+        if centre_drop is not None and support is not None and not support.contains(fit.theta):
             fit = centred(n, fit, moved[-1][1])
         box = initial_box(fit.theta, fit.basis, fit.free, priors, limits, {N: n})
         # the cross-section's bounds are all hard, so a pilot there would move none of them
