@@ -643,9 +643,9 @@ def valley_support(n):
 def test_the_support_s_highest_point_is_the_analytic_constrained_maximum():
     """``fit_in_support`` from the fit, outside the support: theta_0 on the support's face
     (2 widths from c_0: ln L 2 below the fit) and theta_1 on the valley there, 40 of its
-    widths from the fit. Fails if the start is not taken into the support, if a constraint's
-    sign or offset is wrong, or if the search stops on the support's face without following
-    the valley along it."""
+    widths from the fit. Fails if a constraint's offset is wrong, or if the search stops at
+    the support's point nearest its start (on the face but 40 widths off the valley: ln L
+    800 below)."""
     from emrigas.slices import fit_in_support
 
     fit, support = valley_fit(1.5, []), valley_support(1.5)
