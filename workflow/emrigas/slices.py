@@ -54,9 +54,10 @@ REFIT_DROP = 1000.0
 # ln L below a slice's fit outside the prior's support within which the support's highest
 # point found (``fit_in_support``) takes the fit's place as its box's centre: coverage
 # injection 4's fits at n = 4.49-5.13 lay outside the box with a point inside 0.25-0.7 below
-# them, which boxes about the fits missed (I = 0, or 1e4 below their neighbours); a slice
-# whose best point inside lies 100 below the others' holds e^-100 of their mass, unless its
-# posterior is e^100 times wider.
+# them, which boxes about the fits missed (I = 0, or 1e4 below their neighbours). Where the
+# profile ln L is flat in n (as there), a slice whose best point inside lies 100 below its fit
+# holds about e^-100 of the mass of a slice whose fit is inside, unless its posterior is e^100
+# times wider (injection 4's slice at n = 7.5: e^25).
 CENTRE_DROP = 100.0
 
 
@@ -449,7 +450,7 @@ def sample_slices(lnl, fit_at, nodes, start, priors, limits, settings, edge, che
         slice's point moved with the ridge (by the change of the fits)."""
         starts = [fit.theta, start_here]
         if recentred:
-            near_n, near_fit, near_point = min(recentred, key=lambda r: abs(r[0] - n))
+            _, near_fit, near_point = min(recentred, key=lambda r: abs(r[0] - n))
             starts.append(near_point + fit.theta - near_fit)
         found = fit_in_support(lnl, fit, support, starts)
         if found is None or found[1] < fit.lnl - centre_drop:
