@@ -150,16 +150,17 @@ noise:
 # flat direction; a widened bound stops where the box's support ends along it. Injection 4's
 # slice at n = 5 (2026-12-24) still pressed on z10's lower bound after 4 runs (ln I 3.0 below
 # its converged value) and was contained after 7, that bound at the support's end (-560).
-# max_cell_spread: where I(n) falls steeply between two contained slices, the trapezoid rule
+# max_cell_spread: where I(n) falls steeply between two sampled slices, the trapezoid rule
 # (I linear) and the log-linear rule disagree on the cell's mass (emrigas.slices.cell_spread);
 # above this share of the n marginal a node is sampled at the cell's middle, down to n_step /
 # 2^support_bisections. On injection 4's nodes (ccc0b71) the cell [5, 6] held 0.385 of the
-# mass by the one rule and ~0 by the other (u(n) 0.42 or 0.67), but its node at 6 was still
-# touching its box. At 3d5946d, which refined next to such slices too, the node it added at
-# 4.49, between two contained nodes within 1 of the peak, came out 1.0e4 below them and still
-# touching: not a smooth fall of I (docs/physics.md section 14), so cells beside a touching
-# slice are not refined. A systematic shift of u below 0.02 is a sixth of the KS test's 5% critical
-# distance at 100 injections (0.136).
+# mass by the one rule and ~0 by the other (u(n) 0.42 or 0.67). Cells beside a slice still
+# touching its box (its ln I a lower bound) are refined too: at 6bbbc39, which did not refine
+# them, injection 4's cell [4, 4.79] kept 0.37 of the mass in doubt (u(n) 0.39 or 0.60). At
+# 3d5946d a node so added at 4.49 came out 1.0e4 below its neighbours, still touching, but
+# its box then missed the prior's mass (before slices were centred on the prior's highest
+# point; docs/physics.md section 14). A systematic shift of u below 0.02 is a sixth of the KS
+# test's 5% critical distance at 100 injections (0.136).
 coverage:
   case: case2_analytic
   n_injections: 100

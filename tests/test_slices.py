@@ -221,15 +221,15 @@ def test_cell_spread_is_the_trapezoid_rule_s_error_on_an_exponential_fall():
     assert np.all(cell_spread([0.0, 1.0, 3.0], [2.0, 2.0, 2.0]) == 0.0)
 
 
-def test_only_cells_between_contained_slices_count_as_measured_falls():
+def test_cells_in_doubt_come_in_most_doubt_first_flagged_beside_a_touching_slice():
     """``cells_in_doubt`` on a grid of sampled slices, one still touching its box (its ln I
     1e4 below its neighbours', as coverage injection 4's at n = 4.49 was), and a node
-    outside the support: the cells on either side of the touching slice are returned but not
-    as measured (sampling there would chase a sampling failure), the steep cell between two
-    contained slices is, in most doubt first; a cell within max_spread, and the cell at the
-    support's edge (the edge bisections' business), are not returned. Fails if a touching
-    slice's cells are refined, if the order is not by doubt, or if cells are not those of
-    the grid in n order."""
+    outside the support: the cells on either side of the touching slice are returned flagged
+    as not measured (the fall across them rests on a lower bound), the steep cell between two
+    contained slices as measured, in most doubt first; a cell within max_spread, and the cell
+    at the support's edge (the edge bisections' business), are not returned. Fails if a
+    touching slice's cells are flagged as measured, if the order is not by doubt, or if cells
+    are not those of the grid in n order."""
     def node(n, ln_i, contained=True, status="sampled"):
         return Slice(n, status, ln_int_l=ln_i, contained=contained)
 
@@ -291,6 +291,40 @@ def test_a_steep_fall_of_i_between_nodes_is_sampled_down_to_the_finest_spacing(t
     left, = [r.getMessage() for r in caplog.records if r.levelname == "WARNING"]
     assert left.startswith("cells of n at the finest spacing (0.125)") and named
     assert set(re.findall(r"\[[^]]*\]", left)) == named
+
+
+def test_a_steep_cell_beside_a_slice_still_touching_its_box_is_sampled_too(tmp_path, caplog):
+    """The ridge of the steep test with the fit at n = 2.5 misjudging one width 20 times
+    (its box +-0.4 sd there: ln I 1.17 low) and one edge-test run per slice, so that the slice at 2.5 ends
+    touching its box with an ln I cut below the analytic one (a lower bound). The cell
+    [1.5, 2.5] beside it holds ~0.4 of the n mass in doubt and gets sampled nodes at 2 and
+    1.75, which are contained; the CDF of n then comes within 0.06 of the Gaussian's up to 2
+    (coarse nodes: 0.2 off). Fails if a cell beside a touching slice is not refined (as
+    before this test: nodes 0.5, 1.0, 1.25, 1.5 and 2.5 only)."""
+    def fit(n, starts):
+        made = steep_fit(n, starts)
+        if n != 2.5:
+            return made
+        basis = made.basis.copy()
+        basis[:, 1] *= 0.05
+        return replace(made, basis=basis)
+
+    with caplog.at_level(logging.INFO):
+        slices = sample_slices(lnl_steep, fit, [0.5, 1.5, 2.5], steep_fit(1.5, []).theta,
+                               {"default_width_sigma": 8.0}, LIMITS, SETTINGS,
+                               dict(EDGE, max_rounds=1), tmp_path, {"test": "touching"},
+                               refine=3, max_spread=0.02)
+    by_n = {s.n: s for s in slices}
+    assert not by_n[2.5].contained
+    exact = {n: ln_i(n) - ln_g(n) + ln_g_steep(n) for n in by_n}
+    assert exact[2.5] - by_n[2.5].ln_int_l > 0.0  # the cut box's ln I, a lower bound
+    assert {2.0, 1.75} <= set(by_n) and by_n[2.0].contained and by_n[1.75].contained
+    ns = sorted(by_n)
+    check = np.linspace(1.5, 2.0, 11)
+    assert max(abs(cdf_on_grid(ns, [exact[n] for n in ns], v) - norm.cdf(v, 1.5, 0.12))
+               for v in check) < 0.06
+    assert any("1.5 to 2.5" in r.getMessage() and "a node at n = 2" in r.getMessage()
+               for r in caplog.records)
 
 
 def test_node_order_walks_out_from_the_start_and_a_failed_fit_is_left_out(tmp_path):

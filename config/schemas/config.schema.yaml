@@ -218,7 +218,7 @@ properties:
       support_bisections: {type: integer, minimum: 0, maximum: 20, default: 4,
                            description: "bisections of a cell of n_step: where the ridge leaves the box between two nodes, or where I(n) falls too steeply (emrigas.slices.sample_slices refine)"}
       max_cell_spread: {type: number, exclusiveMinimum: 0, maximum: 1, default: 0.02,
-                        description: "share of the n marginal's mass a cell between two contained sampled nodes may leave in doubt (emrigas.slices.cell_spread) before a node is sampled at its middle"}
+                        description: "share of the n marginal's mass a cell between two sampled nodes may leave in doubt (emrigas.slices.cell_spread) before a node is sampled at its middle"}
       stop_outside: {type: integer, minimum: 1, maximum: 1000, default: 2,
                      description: "consecutive nodes with I = 0 on one side of the truth's n after which the nodes beyond are not computed"}
       seed: {type: integer, minimum: 0, default: 2026, description: "seed of the injections' draws and noise"}

@@ -370,10 +370,11 @@ def cells_in_doubt(slices, max_spread):
     """The cells between neighbouring sampled slices of the grid (``slices`` with a status in
     GRID, in increasing n) whose ``cell_spread`` exceeds ``max_spread``, in most doubt first:
     (spread, slice a, slice b, whether both were contained). Only a cell between two
-    contained slices measures I's fall: a slice still touching its box has an ln I that can
-    lie far below the truth (coverage injection 4 at 3d5946d: at n = 4.49, 1.0e4 below its
-    neighbours 0.3 away on either side, which were contained within 1.3 of the peak; its box
-    about a fit outside the prior missed a point inside 0.5 below that fit)."""
+    contained slices measures I's fall: a slice still touching its box has an ln I that is a
+    lower bound, and can lie far below the truth (coverage injection 4 at 3d5946d: at
+    n = 4.49, 1.0e4 below its neighbours 0.3 away on either side, which were contained within
+    1.3 of the peak; its box about a fit outside the prior missed a point inside 0.5 below
+    that fit)."""
     grid = [s for s in slices if s.status in GRID]
     if not max_spread or len(grid) < 2:
         return []
@@ -420,13 +421,16 @@ def sample_slices(lnl, fit_at, nodes, start, priors, limits, settings, edge, che
     bisections (fits and support tests only) locate the crossing, and the two nodes that
     bracket it are added to the grid (each sampled, or I = 0 where its box misses the
     support); the new neighbours are tested in turn, down to the median node spacing /
-    2^refine. With ``max_spread`` too, a cell between two contained sampled nodes whose
+    2^refine. With ``max_spread`` too, a cell between two sampled nodes whose
     ``cell_spread`` exceeds it (I falls too steeply across it for the trapezoid rule) gets a
     sampled node at its middle, and so on down to the same spacing, the cell in most doubt
     first (``cells_in_doubt``; cells left in doubt are named in warnings): on coverage
     injection 4's nodes at ccc0b71, where ln I fell by 1.1e4 from n = 5 to a slice at n = 6
     that still touched its box, the trapezoid rule's and the log-linear rule's u(n) were 0.42
-    and 0.67.
+    and 0.67. A cell beside a slice still touching its box is refined too: that slice's ln I
+    is a lower bound, which a node between measures and nothing else does (injection 4 at
+    6bbbc39 left 0.37 of its n mass in doubt beside such a slice), and a chase after a slice
+    that failed ends at the finest spacing, ``refine`` nodes later.
     With ``stop_outside``, once that many consecutive nodes on one side of the
     start have I = 0 (or no fit), the nodes beyond them are not computed and left out of the
     grid (I = 0 there too: this assumes that the ridge does not come back into the support
@@ -582,8 +586,8 @@ def sample_slices(lnl, fit_at, nodes, start, priors, limits, settings, edge, che
                 if (a.n, b.n) not in refined and b.n - a.n > finest]
         pairs = [(a, b) for a, b in wide if crossing(a, b)]
         open_cells = {(a.n, b.n) for a, b in wide}
-        steep = [(v, a, b) for v, a, b, measured in cells_in_doubt(line, max_spread)
-                 if measured and (a.n, b.n) in open_cells]
+        steep = [(v, a, b) for v, a, b, _ in cells_in_doubt(line, max_spread)
+                 if (a.n, b.n) in open_cells]
         if not pairs and not steep:
             break
         if not pairs:
@@ -626,8 +630,8 @@ def sample_slices(lnl, fit_at, nodes, start, priors, limits, settings, edge, che
     done.sort(key=lambda s: s.n)
     left = cells_in_doubt(done, max_spread)
     for measured, why in ((True, f"at the finest spacing ({floor:.4g})"),
-                          (False, "next to a slice still touching its box (ln I a lower "
-                                  "bound there; not refined)")):
+                          (False, f"at the finest spacing ({floor:.4g}) next to a slice still "
+                                  "touching its box (ln I a lower bound there)")):
         cells = [f"[{a.n:.5g}, {b.n:.5g}] {v:.3g}" for v, a, b, m in left if m == measured]
         if cells:
             log.warning("cells of n %s with more of the n marginal's mass in doubt than %.3g: "
