@@ -11,10 +11,30 @@ import pytest
 from emrigas.constants import YRSID_SI
 from emrigas.inner_products import snr_envelope, snr_fft
 from emrigas.noise import NoiseModel, galactic_confusion, psd, psd_scird
-from emrigas.waveform import _antenna, aak_waveform, envelope_power, pattern_functions
+from emrigas.waveform import (_antenna, aak_waveform, cos_sin, envelope_power,
+                              pattern_functions)
 
 ANGLES = (1.1, 0.7, 2.0, 4.0)  # theta_S, phi_S, theta_K, phi_K
 SCIRD = NoiseModel("scird")
+
+
+def test_table_cos_sin_equals_the_library_s_to_its_stated_error():
+    """``cos_sin`` (a table of 1024 angles per turn and the angle addition) against numpy's
+    cos and sin at 20000 arguments spread over |x| < 1e-3, 10, 1e3 and 2e6 rad (the phases it
+    takes: differences of phases, LISA's orbital phase, whole GW phases), at the table's
+    steps and half-way between them, and of both signs: within 1e-15 + 3e-16 |x|. Fails with
+    the table's index off by one (errors ~6e-3), a sign wrong in the angle addition (~6e-3
+    half-way), or a Taylor term left out (5e-9 for d^3 / 6, 4e-12 for d^4 / 24); not with
+    the remainder taken from the step below instead of the nearest (the series still holds
+    to 7e-17 over a whole step)."""
+    rng = np.random.default_rng(5)
+    steps = 2 * np.pi * np.arange(-2048, 2049) / 1024
+    x = np.concatenate([steps, steps + np.pi / 1024 * (1 - 1e-12)]
+                       + [rng.uniform(-s, s, 4000) for s in (1e-3, 10.0, 1e3, 2e6)])
+    got = np.array([cos_sin(v) for v in x])
+    tol = 1e-15 + 3e-16 * np.abs(x)
+    assert np.all(np.abs(got[:, 0] - np.cos(x)) <= tol)
+    assert np.all(np.abs(got[:, 1] - np.sin(x)) <= tol)
 
 
 def test_amplitude_newtonian_scaling():

@@ -37,7 +37,7 @@ from .orbits import dL_dr, omega_cbrt, r_isco
 from .parameters import MAX_TORQUE_RATIO, case_parameters, domain_ok, in_domain, physical
 from .torques import TorqueModel, ldot_power_law
 from .trajectory import integrate_inspiral, tolerances
-from .waveform import envelope_node, observed_frequency, sky_frame
+from .waveform import cos_sin, envelope_node, observed_frequency, sky_frame
 
 
 @njit(cache=True, error_model="numpy")
@@ -198,7 +198,7 @@ def _noise_points(ip, t_lo, t_hi, last, het, panel, m1_s, m2_over_d, sky, noise_
                 t_pts[ip], _linear_guess(x_prev, t_prev, t_pts[ip], t_hi), panel, m1_s,
                 m2_over_d, sky, p)
             t_prev = t_pts[ip]
-            g = complex(math.cos(psi), math.sin(psi))
+            g = complex(*cos_sin(psi))
             if ip < first_direct:  # interpolation points take the whitened G; samples the strain
                 g /= math.sqrt(psd_value(observed_frequency(t_pts[ip], f, sky), noise_code,
                                          t_obs_yr))
@@ -228,7 +228,7 @@ def _window_samples(js, t_lo, t_hi, last, plunge, panel, m1_s, m2_over_d, sky, p
             x_prev, e1, e2, psi, _ = _template_point(t_s, guess, panel, m1_s, m2_over_d, sky, p)
             t_prev = t_s
             n_here += 1
-            g = complex(math.cos(psi), math.sin(psi))
+            g = complex(*cos_sin(psi))
             out[0, js] = weight[js] * (e1 * g).real
             out[1, js] = weight[js] * (e2 * g).real
         js += 1
@@ -382,8 +382,7 @@ def _fast_terms(theta, r_stop, layout, flux, quad, noise, data, het, plunge):
             if t_s < d_end:
                 d1, d2, psi_d, fd = data_node(t_s, data)
                 dpsi = psi_d - 2.0 * phi_nodes[j] - doppler
-                cross = (d1 * e1.conjugate() + d2 * e2.conjugate()) * complex(
-                    math.cos(dpsi), math.sin(dpsi))
+                cross = (d1 * e1.conjugate() + d2 * e2.conjugate()) * complex(*cos_sin(dpsi))
                 dh += wt * cross.real / psd_value(0.5 * (f + fd), noise_code, t_obs_yr)
         t_bot = cuts[icut] / m1_s if split else t_top + half * dt_panel
         last = icut == cuts.size - 1 if split else r_bot <= r_stop

@@ -25,6 +25,31 @@ from .constants import AU_S, GPC_S, MTSUN_SI, YRSID_SI
 
 SQRT3 = math.sqrt(3.0)
 
+# cos and sin from a table of both at _TURN_STEPS angles per turn and the angle-addition
+# formula, the remainder d (|d| <= pi / _TURN_STEPS) by its Taylor series to d^5: the first
+# term left out, d^6 / 720, is 1e-19. The fast ln L takes two per node and one per plunge
+# window sample, where glibc's sincos was 12% of its time (perf, 2026-12-24) and numba's pip
+# build has no vectorised one. The table of the same kind in LALSuite is XLALSinCosLUT.
+_TURN_STEPS = 1024
+_TURN_TABLE = np.stack([np.cos(2.0 * np.pi * np.arange(_TURN_STEPS) / _TURN_STEPS),
+                        np.sin(2.0 * np.pi * np.arange(_TURN_STEPS) / _TURN_STEPS)])
+
+
+@njit(cache=True, error_model="numpy")
+def cos_sin(x):
+    """(cos x, sin x) for x [rad], within 1e-15 + 3e-16 |x| of the exact values: the
+    reduction of x to a table step rounds x * steps / (2 pi) once, so its error grows like
+    that of x's own last bit."""
+    u = x * (_TURN_STEPS / (2.0 * math.pi))
+    k = math.floor(u + 0.5)
+    d = (u - k) * (2.0 * math.pi / _TURN_STEPS)
+    j = int(k) & (_TURN_STEPS - 1)
+    d2 = d * d
+    cd = 1.0 - d2 * (0.5 - d2 * (1.0 / 24.0))
+    sd = d * (1.0 - d2 * (1.0 / 6.0 - d2 * (1.0 / 120.0)))
+    c0, s0 = _TURN_TABLE[0, j], _TURN_TABLE[1, j]
+    return c0 * cd - s0 * sd, s0 * cd + c0 * sd
+
 
 @njit(cache=True)
 def pattern_functions(cos_d, phi_d, psi):
@@ -76,8 +101,7 @@ def antenna(t, sky):
     division per time instead of sixteen trigonometric calls, the two normalisations
     (x^2 + y^2, up^2 + dn^2) applied once to the products.
     """
-    phibar = 2.0 * math.pi * t / YRSID_SI
-    cb, sb = math.cos(phibar), math.sin(phibar)
+    cb, sb = cos_sin(2.0 * math.pi * t / YRSID_SI)  # phibar
     cos_d = sky[11] + sky[12] * cb + sky[13] * sb
     y = sky[14] + sky[15] * cb + sky[16] * sb
     x = sky[17] * cb + sky[18] * sb
@@ -124,8 +148,8 @@ def envelope_node(t, om, m1_s, m2_over_d, sky, om_third=-1.0):
 def observed_frequency(t, f_gw, sky):
     """f_gw [Hz] Doppler-shifted by LISA's orbital motion at time t [s]: the frequency of
     e^{i Psi}, f_gw + (1 / 2 pi) d Phi_D / dt (the slow f_gw drift in Phi_D neglected)."""
-    phibar = 2.0 * math.pi * t / YRSID_SI
-    sbs = math.sin(phibar) * sky[4] - math.cos(phibar) * sky[5]  # sin(phibar - phi_S)
+    cb, sb = cos_sin(2.0 * math.pi * t / YRSID_SI)  # phibar
+    sbs = sb * sky[4] - cb * sky[5]  # sin(phibar - phi_S)
     return f_gw * (1.0 - 2.0 * math.pi * AU_S / YRSID_SI * sky[1] * sbs)
 
 
