@@ -1,9 +1,35 @@
+import importlib.util
+import os
+import sys
 from pathlib import Path
 
-import pytest
-import yaml
-
 ROOT = Path(__file__).resolve().parents[1]
+
+
+def _pin_kernels():
+    """Set the kernel pins the workflow runs every job with (``emrigas.numerics``; the
+    Snakefile sets them) in this process's environment, before numpy is loaded, so that the
+    tests compute what the jobs compute on any CPU, and xdist's workers inherit them. On an
+    AMD EPYC with AVX-512 (2026-12-24) the suite run unpinned re-rolled every sampler run, and
+    two slice tests came out 3.6 sigma off their analytic ln I (both within their bounds
+    pinned). ``numerics`` is loaded from its file: importing the package loads numba, which
+    loads numpy."""
+    path = ROOT / "workflow" / "emrigas" / "numerics.py"
+    spec = importlib.util.spec_from_file_location("_emrigas_numerics_pins", path)
+    numerics = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(numerics)
+    pins = numerics.pinned_environment()
+    missing = {k: v for k, v in pins.items() if os.environ.get(k) != v}
+    if missing and "numpy" in sys.modules:
+        raise RuntimeError(f"numpy was loaded before tests/conftest.py could pin its kernels; "
+                           f"run pytest with these variables set: {missing}")
+    os.environ.update(pins)
+
+
+_pin_kernels()
+
+import pytest  # noqa: E402
+import yaml  # noqa: E402
 TABLE = ROOT / "resources" / "fluxes" / "teukolsky_circular_equatorial.nc"
 
 

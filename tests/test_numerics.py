@@ -20,16 +20,38 @@ out = (np.linalg.eigh(s)[1], np.linalg.solve(s, a), b @ r.normal(size=(300, 40))
 print(hashlib.sha1(b"".join(np.ascontiguousarray(o).tobytes() for o in out)).hexdigest())
 """
 
+# exp, log and a power: numpy's own loops, whose AVX-512 versions (Intel's SVML) round
+# differently from its AVX2 ones
+LOOPS = """
+import hashlib, numpy as np
+x = np.random.default_rng(2).uniform(-5.0, 5.0, 10000)
+out = (np.exp(x), np.log(np.abs(x)), np.abs(x) ** 1.7)
+print(hashlib.sha1(b"".join(o.tobytes() for o in out)).hexdigest())
+"""
+
 PINS = numerics.pinned_environment()
 needs_pins = pytest.mark.skipif(not PINS, reason="this CPU runs no pinned kernel")
 
 
-def _probe(env, *flags):
+def _probe(env, *flags, code=PROBE):
     base = {k: v for k, v in os.environ.items() if k not in numerics.PINS}
-    res = subprocess.run([sys.executable, *flags, "-c", PROBE], env=dict(base, **env),
+    res = subprocess.run([sys.executable, *flags, "-c", code], env=dict(base, **env),
                          capture_output=True, text=True, timeout=120)
     assert res.returncode == 0, res.stderr
     return res.stdout.strip()
+
+
+@needs_pins
+def test_the_tests_themselves_run_the_pinned_kernels():
+    """This process (tests/conftest.py pins it, as the Snakefile pins the jobs) computes the
+    bits of a process started with the pins, in BLAS and in numpy's own loops. Fails if
+    conftest sets the pins after numpy is loaded, or not at all, on a CPU whose own kernels
+    differ (on this AMD EPYC with AVX-512, numpy's exp, log and power: unpinned there, the
+    suite drew other sampler runs than the workflow's jobs)."""
+    for code in (PROBE, LOOPS):
+        scope = {}
+        exec(code.replace("print(", "digest = ("), scope)
+        assert scope["digest"] == _probe(PINS, code=code)
 
 
 @needs_pins
