@@ -136,23 +136,23 @@ def _legendre_coefficients(coef, values):
 
 
 @njit(cache=True, error_model="numpy")
-def _series_at_nodes(a, x, lo, hi):
-    """The Legendre series ``a`` of a panel's interpolant at the Gauss nodes ``x`` of its part
-    [lo, hi] (in its own coordinate): the values of a smooth integrand at the new nodes to the
-    quadrature's own accuracy, without new evaluations."""
+def _series_at_nodes(a, x, lo, hi, out, p):
+    """The Legendre series ``a`` (one per row) of a panel's interpolants at the Gauss nodes
+    ``x`` of its part [lo, hi] (in its own coordinate), into ``out`` (rows as ``a``): the
+    values of smooth integrands at the new nodes to the quadrature's own accuracy, without
+    new evaluations; the Legendre values at each node are shared by all rows. p: work
+    array."""
     nq = x.size
-    out = np.empty(nq)
-    p = np.empty(nq + 1)
     for j in range(nq):
         xx = lo + (hi - lo) * 0.5 * (x[j] + 1.0)
         p[0], p[1] = 1.0, xx
         for m in range(1, nq - 1):
             p[m + 1] = _REC_A[m] * xx * p[m] - _REC_B[m] * p[m - 1]
-        total = 0.0
-        for m in range(nq):
-            total += a[m] * p[m]
-        out[j] = total
-    return out
+        for k in range(a.shape[0]):
+            total = 0.0
+            for m in range(nq):
+                total += a[k, m] * p[m]
+            out[k, j] = total
 
 
 @njit(cache=True, error_model="numpy")
@@ -326,6 +326,7 @@ def _fast_terms(theta, r_stop, layout, flux, quad, noise, data, het, plunge):
     g1, om, g2, third = np.empty(nq), np.empty(nq), np.empty(nq), np.empty(nq)
     t_nodes, phi_nodes = np.empty(nq), np.empty(nq)
     work, node_work = np.empty(nq + 1), np.empty((2, nq))
+    a_parent, part_values = np.empty((3, nq)), np.empty((3, nq))
     samples = np.zeros((2, plunge[3].size))
     dh, hh, nh = 0.0, 0.0, 0.0
     t_top, phi_top, r_top = 0.0, phi0, r0
@@ -354,13 +355,17 @@ def _fast_terms(theta, r_stop, layout, flux, quad, noise, data, het, plunge):
         split = t_bot_p > cuts[icut] / m1_s
         if split or not whole:
             if whole:  # the parent's first part: its own node values make the series
-                a_g1, a_om = _legendre_coefficients(coef, g1), _legendre_coefficients(coef, om)
+                for k, values in enumerate((g1, om, third)):
+                    a_parent[k] = _legendre_coefficients(coef, values)
                 whole = False
-            x_lo = _time_to_x(a_g1, half_p, t_top_p, cuts[icut] / m1_s, 0.0, work) if split \
-                else -1.0
-            g1[:], om[:] = _series_at_nodes(a_g1, x, x_lo, x_hi), _series_at_nodes(a_om, x, x_lo,
-                                                                                  x_hi)
-            third[:] = np.cbrt(om)
+            x_lo = _time_to_x(a_parent[0], half_p, t_top_p, cuts[icut] / m1_s, 0.0, work) \
+                if split else -1.0
+            _series_at_nodes(a_parent, x, x_lo, x_hi, part_values, work)
+            g1[:], om[:] = part_values[0], part_values[1]
+            for j in range(nq):  # Omega^(1/3) from its series, made Omega's by a Halley step
+                y = part_values[2, j]
+                y3 = y * y * y
+                third[j] = y * (y3 + 2.0 * om[j]) / (2.0 * y3 + om[j])
         else:
             x_lo = -1.0
         r_bot = mid_p + half_p * x_lo if split else r_bot_p  # exactly the parent's edge
