@@ -692,6 +692,32 @@ def test_the_support_s_highest_point_is_the_analytic_constrained_maximum():
     assert value == pytest.approx(ln_g(1.5) - 2.0, abs=1e-4)
 
 
+def test_a_walk_in_n_ends_on_the_support_s_highest_point_at_the_fit_s_n():
+    """``walk_in_support`` to the valley's n = 1.5 from the support's highest point found at
+    n = 1.1 (the support's box is fixed in theta, so the valley crosses it differently there):
+    in 7 steps it ends at the analytic constrained maximum at n = 1.5 (theta_0 on the face,
+    theta_1 on the valley 40 widths off the fit, ln L 2 below it). Fails if the last step's n
+    is not the fit's, if an earlier step's point is returned, or if the steps stop short."""
+    from emrigas.slices import fit_in_support, walk_in_support
+
+    support = valley_support(1.5)
+    fit_from, fit = valley_fit(1.1, []), valley_fit(1.5, [])
+    point, _ = fit_in_support(lnl_valley, fit_from, support, [fit_from.theta])
+    calls = []
+
+    def counted(theta):
+        calls.append(theta[N])
+        return lnl_valley(theta)
+
+    theta, value = walk_in_support(counted, fit, support, (1.1, fit_from.theta, point))
+    c, s = centre(1.5), valley_widths(1.5)
+    assert theta[N] == 1.5 and support.contains(theta)
+    assert sorted(set(np.round(calls, 12))) == pytest.approx(1.1 + 0.4 * np.arange(1, 8) / 7)
+    assert (theta[OTHERS[0]] - c[0]) / s[0] == pytest.approx(2.0, abs=1e-5)
+    assert (theta[OTHERS[1]] - c[1]) / s[1] == pytest.approx(40.0, abs=1e-2)
+    assert value == pytest.approx(ln_g(1.5) - 2.0, abs=1e-4)
+
+
 def test_a_slice_whose_fit_lies_outside_the_support_is_sampled_about_its_highest_point(
         tmp_path, caplog):
     """The valley's slice at n = 1.5 with its fit outside the support (coverage injection 4's

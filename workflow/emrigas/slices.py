@@ -59,6 +59,14 @@ REFIT_DROP = 1000.0
 # holds about e^-100 of the mass of a slice whose fit is inside, unless its posterior is e^100
 # times wider (injection 4's slice at n = 7.5: e^25).
 CENTRE_DROP = 100.0
+# Largest step in n of ``walk_in_support``: the coverage grid's finest spacing (n_step 1 /
+# 2^4); each walk is also made in steps of half that. On injection 4 (c203d14) the search
+# from a recentred node's point 0.39 away in n ended 7822 below the fit at n = 4.394 and 7705
+# below at 4.492, while the edge bisections' searches, from points 0.02-0.2 away, found
+# points 0.3-1.1 below the fits from n = 4.197 to 4.369. Scratch walks (2026-12-24) to 4.492
+# from the recentred nodes at 4.591 and 4.788 in either step ended 0.55-8.7 below its fit, or
+# once nowhere inside; to 4.394 from 4.788 0.85 below: single walks fail too, their best did not.
+WALK_STEP = 0.0625
 
 
 class InsideBox:
@@ -282,6 +290,29 @@ def fit_in_support(lnl, fit, support, starts, margin=1e-7):
     return best
 
 
+def walk_in_support(lnl, fit, support, near, step=WALK_STEP):
+    """The support's highest point found at the n of ``fit`` (a ``SliceFit`` outside it) by
+    continuation from ``near`` = (n', the fit's theta at n', the support's point found
+    there): in equal steps of at most ``step`` in n, each a ``fit_in_support`` search in
+    ``fit``'s coordinates with n at the step's value, from the last point moved by the step's
+    share of the change of the fits. Each search is local, and a valley inside the support
+    that moves with n unlike the fits outside it is followed where one search from n' would
+    end in another basin. (theta, ln L), or None if a step finds nothing inside."""
+    n_from, fit_from, point = near
+    n_to = float(fit.theta[N])
+    k = max(int(np.ceil(abs(n_to - n_from) / step - 1e-9)), 1)
+    shift = (np.asarray(fit.theta, float) - np.asarray(fit_from, float)) / k
+    found = None
+    for i in range(1, k + 1):
+        frame = np.array(fit.theta, float)
+        frame[N] = n_to if i == k else n_from + (n_to - n_from) * i / k
+        found = fit_in_support(lnl, replace(fit, theta=frame), support, [point + shift])
+        if found is None:
+            return None
+        point = found[0]
+    return found
+
+
 def support_reach(support):
     """``reach(box, k)`` for ``sampling.sample_with_edge_test``: the lowest and highest value of
     a box's sampling coordinate k over the points of ``support`` (a ``sampling.Box``: its
@@ -451,12 +482,31 @@ def sample_slices(lnl, fit_at, nodes, start, priors, limits, settings, edge, che
         """``fit``, outside the support, or the support's highest point found
         (``fit_in_support``) in its place where that lies within centre_drop of it: from the
         support's points nearest the fit and the start, and from the nearest recentred
-        slice's point moved with the ridge (by the change of the fits)."""
-        starts = [fit.theta, start_here]
+        slice's point moved with the ridge (by the change of the fits); where no search comes
+        within centre_drop and n lies between recentred slices, also by walking
+        (``walk_in_support``) from the nearest recentred slice more than WALK_STEP below n,
+        then from the one above, each in steps of WALK_STEP and of half that, until one does.
+        The best point found is kept."""
+        starts, near = [fit.theta, start_here], None
         if recentred:
-            _, near_fit, near_point = min(recentred, key=lambda r: abs(r[0] - n))
-            starts.append(near_point + fit.theta - near_fit)
+            near = min(recentred, key=lambda r: abs(r[0] - n))
+            starts.append(near[2] + fit.theta - near[1])
         found = fit_in_support(lnl, fit, support, starts)
+        # the nearest recentred node below n and above it, each walked from in two step sizes
+        # (a node between two recentred ones that finds nothing inside would put a dip into
+        # I(n); beyond the last one, the edge bisections close in on the ridge's end instead)
+        sides = [min((r for r in recentred if side * (r[0] - n) > WALK_STEP),
+                     key=lambda r: abs(r[0] - n), default=None) for side in (-1, 1)]
+        for near in sides if None not in sides else ():
+            if found is not None and found[1] >= fit.lnl - centre_drop:
+                break
+            for step in (WALK_STEP, WALK_STEP / 2):
+                walked = walk_in_support(lnl, fit, support, near, step)
+                log.info("slice n = %.4g: walking from n = %.4g in steps of %.4g, the highest "
+                         "point found inside lies %s", n, near[0], step, "nowhere" if walked
+                         is None else f"{fit.lnl - walked[1]:.4g} below the fit")
+                if walked is not None and (found is None or walked[1] > found[1]):
+                    found = walked
         if found is None or found[1] < fit.lnl - centre_drop:
             log.info("slice n = %.4g: its fit (ln L %.3f) lies outside the prior's support, "
                      "the highest point found inside %s", n, fit.lnl,
