@@ -63,9 +63,10 @@ CENTRE_DROP = 100.0
 # 2^4); each walk is also made in steps of half that. On injection 4 (c203d14) the search
 # from a recentred node's point 0.39 away in n ended 7822 below the fit at n = 4.394 and 7705
 # below at 4.492, while the edge bisections' searches, from points 0.02-0.2 away, found
-# points 0.3-1.1 below the fits from n = 4.197 to 4.369. Scratch walks (2026-12-24) to 4.492
-# from the recentred nodes at 4.591 and 4.788 in either step ended 0.55-8.7 below its fit, or
-# once nowhere inside; to 4.394 from 4.788 0.85 below: single walks fail too, their best did not.
+# points 0.3-1.1 below the fits from n = 4.197 to 4.369. Nine scratch walks (2026-12-24) to
+# 4.492 from the points found at 4.591 and 4.788, in either step, ended 0.55-8.7 below its fit
+# (seven), 8553 below (one) or nowhere inside (one); one to 4.394 from 4.788 0.85 below:
+# single walks fail too, the best of a neighbour's two did not.
 WALK_STEP = 0.0625
 
 

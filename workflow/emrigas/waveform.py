@@ -27,7 +27,7 @@ SQRT3 = math.sqrt(3.0)
 
 # cos and sin from a table of both at _TURN_STEPS angles per turn and the angle-addition
 # formula, the remainder d (|d| <= pi / _TURN_STEPS) by its Taylor series to d^5: the first
-# term left out, d^6 / 720, is 1e-19. The fast ln L takes two per node and one per plunge
+# term left out, d^6 / 720, is 1.2e-18. The fast ln L takes two per node and one per plunge
 # window sample, where glibc's sincos was 12% of its time (perf, 2026-12-24) and numba's pip
 # build has no vectorised one. The table of the same kind in LALSuite is XLALSinCosLUT.
 _TURN_STEPS = 1024
