@@ -709,7 +709,8 @@ def test_a_walk_in_n_ends_on_the_support_s_highest_point_at_the_fit_s_n():
         calls.append(theta[N])
         return lnl_valley(theta)
 
-    theta, value = walk_in_support(counted, fit, support, (1.1, fit_from.theta, point))
+    theta, value = walk_in_support(counted, fit, support, (1.1, fit_from.theta, point),
+                                   0.0625)
     c, s = centre(1.5), valley_widths(1.5)
     assert theta[N] == 1.5 and support.contains(theta)
     assert sorted(set(np.round(calls, 12))) == pytest.approx(1.1 + 0.4 * np.arange(1, 8) / 7)

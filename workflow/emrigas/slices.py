@@ -59,15 +59,14 @@ REFIT_DROP = 1000.0
 # holds about e^-100 of the mass of a slice whose fit is inside, unless its posterior is e^100
 # times wider (injection 4's slice at n = 7.5: e^25).
 CENTRE_DROP = 100.0
-# Largest step in n of ``walk_in_support``: the coverage grid's finest spacing (n_step 1 /
-# 2^4); each walk is also made in steps of half that. On injection 4 (c203d14) the search
-# from a recentred node's point 0.39 away in n ended 7822 below the fit at n = 4.394 and 7705
-# below at 4.492, while the edge bisections' searches, from points 0.02-0.2 away, found
-# points 0.3-1.1 below the fits from n = 4.197 to 4.369. Nine scratch walks (2026-12-24) to
-# 4.492 from the points found at 4.591 and 4.788, in either step, ended 0.55-8.7 below its fit
-# (seven), 8553 below (one) or nowhere inside (one); one to 4.394 from 4.788 0.85 below:
-# single walks fail too, the best of a neighbour's two did not.
-WALK_STEP = 0.0625
+# Why ``sample_slices`` walks (``walk_in_support``) in steps of the grid's finest spacing and
+# of half that: on injection 4 (c203d14) the search from a recentred node's point 0.39 away in
+# n ended 7822 below the fit at n = 4.394 and 7705 below at 4.492, while the edge bisections'
+# searches, from points 0.02-0.2 away, found points 0.3-1.1 below the fits from n = 4.197 to
+# 4.369. Nine scratch walks (2026-12-24) to 4.492 from the points found at 4.591 and 4.788, in
+# steps of 1/16 or 1/32 (the coverage grid's finest spacing and half of it), ended 0.55-8.7
+# below its fit (seven), 8553 below (one) or nowhere inside (one); one to 4.394 from 4.788 0.85
+# below: single walks fail too, the best of a neighbour's two did not.
 
 
 class InsideBox:
@@ -291,7 +290,7 @@ def fit_in_support(lnl, fit, support, starts, margin=1e-7):
     return best
 
 
-def walk_in_support(lnl, fit, support, near, step=WALK_STEP):
+def walk_in_support(lnl, fit, support, near, step):
     """The support's highest point found at the n of ``fit`` (a ``SliceFit`` outside it) by
     continuation from ``near`` = (n', the fit's theta at n', the support's point found
     there): in equal steps of at most ``step`` in n, each a ``fit_in_support`` search in
@@ -476,6 +475,10 @@ def sample_slices(lnl, fit_at, nodes, start, priors, limits, settings, edge, che
     def can_run(box):  # a widened box can hold too little of a thin support (injection 4)
         share = support_fraction(box, support, np.random.default_rng([seed, 8]), SHARE_DRAWS)
         return can_start(share, settings["nlive"], 10)
+    # the grid's typical spacing: an extra node (the coverage test's truth) leaves it as it is
+    spacing = np.median(np.diff(np.unique(nodes))) if len(nodes) > 1 else 0.0
+    # each pair is refined once and its brackets are closer: a guard, not a limit
+    floor = spacing / 2 ** refine
     fitted = []  # (n, theta) of every fit made: the next fit starts from the nearest
     recentred = []  # (n, the fit's theta, the support's point its slice is centred on)
 
@@ -485,23 +488,24 @@ def sample_slices(lnl, fit_at, nodes, start, priors, limits, settings, edge, che
         support's points nearest the fit and the start, and from the nearest recentred
         slice's point moved with the ridge (by the change of the fits); where no search comes
         within centre_drop and n lies between recentred slices, also by walking
-        (``walk_in_support``) from the nearest recentred slice more than WALK_STEP below n,
-        then from the one above, each in steps of WALK_STEP and of half that, until one does.
+        (``walk_in_support``) from the nearest recentred slice more than the finest spacing
+        below n, then from the one above, each in steps of that spacing and of half of it,
+        until one does.
         The best point found is kept."""
-        starts, near = [fit.theta, start_here], None
+        starts = [fit.theta, start_here]
         if recentred:
-            near = min(recentred, key=lambda r: abs(r[0] - n))
-            starts.append(near[2] + fit.theta - near[1])
+            _, near_fit, near_point = min(recentred, key=lambda r: abs(r[0] - n))
+            starts.append(near_point + fit.theta - near_fit)
         found = fit_in_support(lnl, fit, support, starts)
         # the nearest recentred node below n and above it, each walked from in two step sizes
         # (a node between two recentred ones that finds nothing inside would put a dip into
         # I(n); beyond the last one, the edge bisections close in on the ridge's end instead)
-        sides = [min((r for r in recentred if side * (r[0] - n) > WALK_STEP),
+        sides = [min((r for r in recentred if side * (r[0] - n) > floor),
                      key=lambda r: abs(r[0] - n), default=None) for side in (-1, 1)]
-        for near in sides if None not in sides else ():
+        for near in sides if None not in sides and floor > 0 else ():
             if found is not None and found[1] >= fit.lnl - centre_drop:
                 break
-            for step in (WALK_STEP, WALK_STEP / 2):
+            for step in (floor, floor / 2):
                 walked = walk_in_support(lnl, fit, support, near, step)
                 log.info("slice n = %.4g: walking from n = %.4g in steps of %.4g, the highest "
                          "point found inside lies %s", n, near[0], step, "nowhere" if walked
@@ -625,11 +629,7 @@ def sample_slices(lnl, fit_at, nodes, start, priors, limits, settings, edge, che
             return (lambda probed: probed[2]), a.status == "sampled"
         return None
 
-    # the grid's typical spacing: an extra node (the coverage test's truth) leaves it as it is
-    spacing = np.median(np.diff(np.unique(nodes))) if len(nodes) > 1 else 0.0
     refined = set()
-    # each pair is refined once and its brackets are closer: a guard, not a limit
-    floor = spacing / 2 ** refine
     finest = 1.01 * floor
     for _ in range(8 * len(nodes) + 8) if refine else ():
         line = sorted((s for s in done if s.status != "not computed"), key=lambda s: s.n)
