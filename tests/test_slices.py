@@ -741,3 +741,66 @@ def test_a_slice_whose_fit_lies_outside_the_support_is_sampled_about_its_highest
     assert support.contains(s.theta_fit) and s.profile_lnl == pytest.approx(ln_g(1.5) - 2.0,
                                                                              abs=1e-4)
     assert "centred on the highest point found inside, 2 below" in caplog.text
+
+
+def lnl_tilted(theta):  # module level: dynesty's checkpoints pickle it
+    return lnl_valley(theta) - 3.0 * (1.5 - theta[N])
+
+
+def tilted_fit(n, starts):
+    return replace(valley_fit(n, starts), lnl=ln_g(n) - 3.0 * (1.5 - n))
+
+
+def test_a_node_between_recentred_slices_whose_search_fails_is_walked_to(tmp_path, caplog,
+                                                                         monkeypatch):
+    """Coverage injection 4 at c203d14: a node added between two recentred slices, whose
+    search from its fit, the start and the nearest recentred point found nothing near the fit,
+    kept a box about its fit and put a dip of 1e4 into I(n). Here the valley (ln L tilted by
+    3 (n - 1.5), so that ln I falls by 3.3 from n = 1.5 to 1.1 and that cell is in doubt) is
+    sampled at n = 1.1 and 1.5, both recentred; the cell's middle, n = 1.3, is refined, and
+    its direct search is made to find nothing. The walk from n = 1.1 (in steps of the finest
+    spacing, 0.1, and of 0.05) must give that slice the analytic constrained maximum as its
+    fit and the support's analytic ln I (a 2-d quadrature of theta_0 and theta_1 over the
+    support). Fails (each checked) if the walk is not tried, if the finest spacing is taken
+    as twice what it is (no neighbour lies beyond it), if the node above is walked from
+    first, or if the walk's point is not kept."""
+    from scipy.integrate import quad
+
+    from emrigas import slices
+
+    search = slices.fit_in_support
+
+    def failing(lnl, fit, support, starts, **kw):  # the direct search has several starts
+        if len(starts) > 1 and fit.theta[N] == pytest.approx(1.3):
+            return None
+        return search(lnl, fit, support, starts, **kw)
+
+    monkeypatch.setattr(slices, "fit_in_support", failing)
+    support = valley_support(1.5)
+    start = valley_fit(1.5, []).theta
+    start[OTHERS[0]] += 2.1 * VALLEY_WIDTH
+    with caplog.at_level(logging.INFO, logger="emrigas.slices"):
+        done = sample_slices(lnl_tilted, tilted_fit, [1.1, 1.5], start, {"default_width_sigma": 8.0},
+                             LIMITS, SETTINGS, EDGE, tmp_path, {"test": "walk"},
+                             support=support, refine=2, max_spread=0.2,
+                             centre_drop=CENTRE_DROP)
+    assert [s.n for s in done] == pytest.approx([1.1, 1.3, 1.5])
+    walked = done[1]
+    lower, upper = support.extent()
+    c, s = centre(1.3), valley_widths(1.3)
+    a0, b0 = (lower[OTHERS[0]] - c[0]) / s[0], (upper[OTHERS[0]] - c[0]) / s[0]
+    a1, b1 = (lower[OTHERS[1]] - c[1]) / s[1], (upper[OTHERS[1]] - c[1]) / s[1]
+
+    def theta_1_inside(x):  # the valley's theta_1 lies VALLEY_BEND (x s_0)^2 above c_1
+        off = VALLEY_BEND * (x * s[0]) ** 2 / s[1]
+        return norm.pdf(x) * (norm.cdf(b1 - off) - norm.cdf(a1 - off))
+
+    want = (ln_g(1.3) - 0.6 + np.sum(np.log(np.sqrt(2 * np.pi) * s))
+            + np.log(quad(theta_1_inside, a0, b0)[0]))
+    assert walked.status == "sampled" and walked.contained
+    assert support.contains(walked.theta_fit)
+    assert walked.profile_lnl == pytest.approx(ln_g(1.3) - 0.6 - 0.5 * a0 ** 2, abs=1e-4)
+    assert abs(walked.ln_int_l - want) < 3 * walked.error + 0.3, (walked.ln_int_l, want)
+    walks = re.findall(r"slice n = 1\.3: walking from n = ([\d.]+) in steps of ([\d.]+)",
+                       caplog.text)
+    assert walks == [("1.1", "0.1"), ("1.1", "0.05")]
