@@ -751,19 +751,24 @@ def tilted_fit(n, starts):
     return replace(valley_fit(n, starts), lnl=ln_g(n) - 3.0 * (1.5 - n))
 
 
-def test_a_node_between_recentred_slices_whose_search_fails_is_walked_to(tmp_path, caplog,
-                                                                         monkeypatch):
-    """Coverage injection 4 at c203d14: a node added between two recentred slices, whose
-    search from its fit, the start and the nearest recentred point found nothing near the fit,
-    kept a box about its fit and put a dip of 1e4 into I(n). Here the valley (ln L tilted by
-    3 (n - 1.5), so that ln I falls by 3.3 from n = 1.5 to 1.1 and that cell is in doubt) is
-    sampled at n = 1.1 and 1.5, both recentred; the cell's middle, n = 1.3, is refined, and
-    its direct search is made to find nothing. The walk from n = 1.1 (in steps of the finest
-    spacing, 0.1, and of 0.05) must give that slice the analytic constrained maximum as its
-    fit and the support's analytic ln I (a 2-d quadrature of theta_0 and theta_1 over the
-    support). Fails (each checked) if the walk is not tried, if the finest spacing is taken
-    as twice what it is (no neighbour lies beyond it), if the node above is walked from
-    first, or if the walk's point is not kept."""
+def test_a_node_whose_direct_search_fails_is_walked_to_from_the_nearest_recentred_one(
+        tmp_path, caplog, monkeypatch):
+    """Coverage injection 4: at c203d14 a node added between two recentred slices, whose search
+    from its fit, the start and the nearest recentred point found nothing near the fit, kept a
+    box about its fit and put a dip of 1e4 into I(n); at cfdb887 nodes beyond the last
+    recentred one did so and the edge bisections put the ridge's end 0.25 in n too early.
+    Here the valley (ln L tilted by 3 (n - 1.5), so that ln I falls by 3.3 from n = 1.5 to
+    1.1 and that cell is in doubt) has nodes at n = 1.5 (the start's, recentred) and 1.1, and
+    the cell's middle, 1.3, is refined; the direct searches at 1.1 and 1.3 are made to find
+    nothing. n = 1.1 must be walked to from 1.5 (the only recentred node) and 1.3 from 1.1
+    (the nearest below), each in steps of the finest spacing, 0.1, and of 0.05; both slices
+    must get the analytic constrained maximum as their fit, and 1.3 the support's analytic ln I
+    (a 2-d quadrature of theta_0 and theta_1 over the support). (At 1.1, where the support
+    cuts theta_1's valley too, 100 live points put ln I 1.7 above the quadrature, 4.5 errors:
+    the bias at few live points of docs/physics.md section 14, not checked here.) Fails (each checked) if the walks are not tried, or only between
+    recentred nodes, if the finest spacing is taken as twice what it is (no neighbour of 1.3
+    lies beyond it), if the node above is walked from first, or if a walk's point is not
+    kept."""
     from scipy.integrate import quad
 
     from emrigas import slices
@@ -771,7 +776,7 @@ def test_a_node_between_recentred_slices_whose_search_fails_is_walked_to(tmp_pat
     search = slices.fit_in_support
 
     def failing(lnl, fit, support, starts, **kw):  # the direct search has several starts
-        if len(starts) > 1 and fit.theta[N] == pytest.approx(1.3):
+        if len(starts) > 1 and float(fit.theta[N]) in (pytest.approx(1.1), pytest.approx(1.3)):
             return None
         return search(lnl, fit, support, starts, **kw)
 
@@ -780,15 +785,24 @@ def test_a_node_between_recentred_slices_whose_search_fails_is_walked_to(tmp_pat
     start = valley_fit(1.5, []).theta
     start[OTHERS[0]] += 2.1 * VALLEY_WIDTH
     with caplog.at_level(logging.INFO, logger="emrigas.slices"):
-        done = sample_slices(lnl_tilted, tilted_fit, [1.1, 1.5], start, {"default_width_sigma": 8.0},
-                             LIMITS, SETTINGS, EDGE, tmp_path, {"test": "walk"},
-                             support=support, refine=2, max_spread=0.2,
+        done = sample_slices(lnl_tilted, tilted_fit, [1.1, 1.5], start,
+                             {"default_width_sigma": 8.0}, LIMITS, SETTINGS, EDGE, tmp_path,
+                             {"test": "walk"}, support=support, refine=2, max_spread=0.2,
                              centre_drop=CENTRE_DROP)
     assert [s.n for s in done] == pytest.approx([1.1, 1.3, 1.5])
-    walked = done[1]
     lower, upper = support.extent()
+
+    def face(n):  # theta_0's lower and upper bound in the support, in its widths from c_0(n)
+        c, s = centre(n)[0], valley_widths(n)[0]
+        return (lower[OTHERS[0]] - c) / s, (upper[OTHERS[0]] - c) / s
+
+    for walked in done[:2]:
+        n, tilt = walked.n, -3.0 * (1.5 - walked.n)
+        assert walked.status == "sampled" and walked.contained, n
+        assert support.contains(walked.theta_fit), n
+        assert walked.profile_lnl == pytest.approx(ln_g(n) + tilt - 0.5 * face(n)[0] ** 2,
+                                                   abs=1e-4)
     c, s = centre(1.3), valley_widths(1.3)
-    a0, b0 = (lower[OTHERS[0]] - c[0]) / s[0], (upper[OTHERS[0]] - c[0]) / s[0]
     a1, b1 = (lower[OTHERS[1]] - c[1]) / s[1], (upper[OTHERS[1]] - c[1]) / s[1]
 
     def theta_1_inside(x):  # the valley's theta_1 lies VALLEY_BEND (x s_0)^2 above c_1
@@ -796,11 +810,9 @@ def test_a_node_between_recentred_slices_whose_search_fails_is_walked_to(tmp_pat
         return norm.pdf(x) * (norm.cdf(b1 - off) - norm.cdf(a1 - off))
 
     want = (ln_g(1.3) - 0.6 + np.sum(np.log(np.sqrt(2 * np.pi) * s))
-            + np.log(quad(theta_1_inside, a0, b0)[0]))
-    assert walked.status == "sampled" and walked.contained
-    assert support.contains(walked.theta_fit)
-    assert walked.profile_lnl == pytest.approx(ln_g(1.3) - 0.6 - 0.5 * a0 ** 2, abs=1e-4)
-    assert abs(walked.ln_int_l - want) < 3 * walked.error + 0.3, (walked.ln_int_l, want)
-    walks = re.findall(r"slice n = 1\.3: walking from n = ([\d.]+) in steps of ([\d.]+)",
+            + np.log(quad(theta_1_inside, *face(1.3))[0]))
+    assert abs(done[1].ln_int_l - want) < 3 * done[1].error + 0.3, (done[1].ln_int_l, want)
+    walks = re.findall(r"slice n = ([\d.]+): walking from n = ([\d.]+) in steps of ([\d.]+)",
                        caplog.text)
-    assert walks == [("1.1", "0.1"), ("1.1", "0.05")]
+    assert walks == [("1.1", "1.5", "0.1"), ("1.1", "1.5", "0.05"),
+                     ("1.3", "1.1", "0.1"), ("1.3", "1.1", "0.05")]

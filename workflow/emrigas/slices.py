@@ -66,7 +66,11 @@ CENTRE_DROP = 100.0
 # 4.369. Nine scratch walks (2026-12-24) to 4.492 from the points found at 4.591 and 4.788, in
 # steps of 1/16 or 1/32 (the coverage grid's finest spacing and half of it), ended 0.55-8.7
 # below its fit (seven), 8553 below (one) or nowhere inside (one); one to 4.394 from 4.788 0.85
-# below: single walks fail too, the best of a neighbour's two did not.
+# below: single walks fail too, the best of a neighbour's two did not. And a node beyond the
+# last recentred one is walked to as well: at cfdb887 the edge bisections put the ridge's end
+# between n = 5.25 and 5.3125, where the direct searches at 5.3125-5.5 ended 472-1.03e4 below
+# the fits, but a scratch walk from n = 5 in steps of 1/16 (2026-12-25) found points within
+# 1.9 of the fits at every step up to 5.5 but 5.375 (895 below), and none at 5.5625.
 
 
 class InsideBox:
@@ -487,22 +491,21 @@ def sample_slices(lnl, fit_at, nodes, start, priors, limits, settings, edge, che
         (``fit_in_support``) in its place where that lies within centre_drop of it: from the
         support's points nearest the fit and the start, and from the nearest recentred
         slice's point moved with the ridge (by the change of the fits); where no search comes
-        within centre_drop and n lies between recentred slices, also by walking
-        (``walk_in_support``) from the nearest recentred slice more than the finest spacing
-        below n, then from the one above, each in steps of that spacing and of half of it,
-        until one does.
+        within centre_drop, also by walking (``walk_in_support``) from the nearest recentred
+        slice more than the finest spacing below n, then from the one above (where there is
+        one), each in steps of that spacing and of half of it, until one does.
         The best point found is kept."""
         starts = [fit.theta, start_here]
         if recentred:
             _, near_fit, near_point = min(recentred, key=lambda r: abs(r[0] - n))
             starts.append(near_point + fit.theta - near_fit)
         found = fit_in_support(lnl, fit, support, starts)
-        # the nearest recentred node below n and above it, each walked from in two step sizes
-        # (a node between two recentred ones that finds nothing inside would put a dip into
-        # I(n); beyond the last one, the edge bisections close in on the ridge's end instead)
+        # the nearest recentred node below n and above it, each walked from in two step sizes:
+        # a node between two recentred ones that finds nothing inside puts a dip into I(n),
+        # one beyond the last recentred node an end of the ridge where there is none
         sides = [min((r for r in recentred if side * (r[0] - n) > floor),
                      key=lambda r: abs(r[0] - n), default=None) for side in (-1, 1)]
-        for near in sides if None not in sides and floor > 0 else ():
+        for near in [s for s in sides if s is not None] if floor > 0 else ():
             if found is not None and found[1] >= fit.lnl - centre_drop:
                 break
             for step in (floor, floor / 2):
