@@ -113,6 +113,9 @@ def at_fixed_n(task):
                            {"benchmark": f"n={n}"}, seed=seed)
     if s.status != "sampled":  # reported, and left out of the quadrature
         return {"n": float(n), "seed": seed, "failed": s.message}
+    if s.missed:  # as in the coverage test's n marginal (slices.marginal_nodes)
+        return {"n": float(n), "seed": seed, "failed": "the sampler missed the fit's peak",
+                "ln_int_L_lower_bound": s.ln_int_l}
     a_mean, a_sd = _a_moments(s.theta, s.weights)
     return {"n": float(n), "seed": seed, "profile_lnL": s.profile_lnl, "ln_int_L": s.ln_int_l,
             "error": s.error, "A_mean": a_mean, "A_sd": a_sd, "calls": s.calls,

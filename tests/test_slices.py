@@ -816,3 +816,55 @@ def test_a_node_whose_direct_search_fails_is_walked_to_from_the_nearest_recentre
                        caplog.text)
     assert walks == [("1.1", "1.5", "0.1"), ("1.1", "1.5", "0.05"),
                      ("1.3", "1.1", "0.1"), ("1.3", "1.1", "0.05")]
+
+
+def lnl_spiked(theta):  # module level: dynesty's checkpoints pickle it
+    """The ridge's ln L, but at n = 1.5 its peak a spike 1e-3 of its widths wide in each of
+    the eleven (e^-33 of the slice's box), beside a mode 600 lower 4 widths off in theta_0:
+    from draws of the box a sampler finds the mode and never the spike (ln L > the mode's
+    within 35 of the spike's widths only, about e^-67 of the box)."""
+    n = theta[N]
+    if abs(n - 1.5) > 1e-9:
+        return lnl(theta)
+    x = (theta[OTHERS] - centre(n)) / widths(n)
+    off = x.copy()
+    off[0] -= 4.0
+    return float(ln_g(n) + np.logaddexp(-0.5e6 * x @ x, -600.0 - 0.5 * off @ off))
+
+
+def test_a_slice_whose_sampler_misses_its_fit_s_peak_is_left_out_of_the_n_marginal(
+        tmp_path, caplog):
+    """Coverage injection 4's slice at n = 4.197 (cfdb887): sampled in the prior's
+    cross-section, it ended with its best sample 585 below its fit inside the prior and an
+    ln I 592 below its neighbours', a dip in I(n) that was the sampler's, not the
+    likelihood's. Here the slice at n = 1.5 hides its peak (the fit) in a spike the sampler
+    cannot find (``lnl_spiked``): that slice must be flagged as missed (and as a lower bound),
+    and the n marginal must be the trapezoid rule's over the other two nodes, whose slices
+    find their peaks and must not be flagged (their best samples within MISS_DROP of their
+    fits). Fails (each checked) if the best sample is not compared with the fit, if the
+    threshold is so tight that slices which find their peaks are flagged (at 100 live points
+    their best samples lie about 0.9 below their fits: a threshold of 0.5 fails), or if
+    ``combine`` keeps the missed node (ln int L then 0.69 lower: the dip)."""
+    from emrigas.slices import slices_dataset
+
+    start = exact_fit(1.5, []).theta
+    with caplog.at_level(logging.INFO, logger="emrigas.slices"):
+        done = sample_slices(lnl_spiked, exact_fit, [1.0, 1.5, 2.0], start,
+                             {"default_width_sigma": 8.0}, LIMITS, SETTINGS, EDGE, tmp_path,
+                             {"test": "spike"})
+    assert [s.status for s in done] == ["sampled"] * 3
+    assert [s.missed for s in done] == [False, True, False]
+    assert [s.contained for s in done] == [True, False, True]
+    for s in done[::2]:
+        assert abs(s.ln_int_l - ln_i(s.n)) < 3 * s.error + 0.05, s.n
+    # the mode 600 below: its ln I (the box holds it whole), far below the slice's true ln I
+    assert abs(done[1].ln_int_l - (ln_i(1.5) - 600.0)) < 3 * done[1].error + 0.05
+    assert "slice n = 1.5: its best sample lies" in caplog.text
+    mix = combine(done)
+    want = marginal_on_grid([1.0, 2.0], [done[0].ln_int_l, done[2].ln_int_l],
+                            [done[0].error, done[2].error])
+    assert mix.ln_int_l == pytest.approx(want[0], abs=1e-9)
+    assert mix.n_quantiles == pytest.approx(want[2], abs=1e-9)
+    assert np.all(mix.theta[:, N] != 1.5)
+    ds = slices_dataset(done, mix, {}, draws=10)
+    assert ds["node_missed"].values.tolist() == [0, 1, 0]

@@ -71,6 +71,14 @@ CENTRE_DROP = 100.0
 # between n = 5.25 and 5.3125, where the direct searches at 5.3125-5.5 ended 472-1.03e4 below
 # the fits, but a scratch walk from n = 5 in steps of 1/16 (2026-12-25) found points within
 # 1.9 of the fits at every step up to 5.5 but 5.375 (895 below), and none at 5.5625.
+# ln L below a slice's fit, the fit inside the prior's support, at which the slice's best
+# sample shows that the sampler missed the fit's peak: its ln I is then a lower bound that
+# says nothing, and the n marginal leaves it out (``marginal_nodes``). Coverage injection 4's
+# slice at n = 4.197 (cfdb887), sampled in the support's cross-section, ended with its best
+# sample 585 below its fit and an ln I 592 below its neighbours 0.05 away; the best sample of a
+# slice that finds its peak lies within a few of it (the fit is an optimiser's point, so it
+# can lie below the peak but not above it).
+MISS_DROP = 20.0
 
 
 class InsideBox:
@@ -110,6 +118,14 @@ class SliceFit:
 
 # the statuses of the nodes on the grid of n (a failed fit or a node not computed is not)
 GRID = ("sampled", "outside the support")
+
+
+def marginal_nodes(slices):
+    """The nodes the n marginal is computed from: those on the grid (a status in GRID) but
+    the slices that missed their fit's peak (``MISS_DROP``), whose ln I would put a dip into
+    I(n) that is the sampler's, not the likelihood's. The refinement keeps them, as lower
+    bounds that make the cells beside them steep."""
+    return [s for s in slices if s.status in GRID and not s.missed]
 
 
 class SliceFitError(RuntimeError):
@@ -175,7 +191,9 @@ class Slice:
     the slice and its error, the slice's samples (12-vectors) with their weights, its cost,
     whether its last round was contained, and whether its last box held the start moved to
     this n (1 or 0; -1 where not sampled): at the true n of an injection a box without the
-    truth pins the truth's quantiles at 0 or 1."""
+    truth pins the truth's quantiles at 0 or 1. ``missed``: its best sample lies more than
+    MISS_DROP below its fit inside the support (then ``contained`` is False too: its ln I is
+    a lower bound, as where the posterior still touches its box)."""
 
     n: float
     status: str  # 'sampled', 'outside the support', 'fit failed' or 'not computed'
@@ -191,6 +209,7 @@ class Slice:
     theta_fit: np.ndarray = None
     message: str = ""
     holds_start: int = -1
+    missed: bool = False
 
 
 def node_order(nodes, n_start):
@@ -465,7 +484,10 @@ def sample_slices(lnl, fit_at, nodes, start, priors, limits, settings, edge, che
     and 0.67. A cell beside a slice still touching its box is refined too: that slice's ln I
     is a lower bound, which a node between measures and nothing else does (injection 4 at
     6bbbc39 left 0.37 of its n mass in doubt beside such a slice), and a chase after a slice
-    that failed ends at the finest spacing, ``refine`` nodes later.
+    that failed ends at the finest spacing, ``refine`` nodes later. A slice whose best sample
+    lies more than MISS_DROP below its fit inside the support (the sampler missed the fit's
+    peak) counts as such a lower bound here, and is left out of the n marginal
+    (``marginal_nodes``).
     With ``stop_outside``, once that many consecutive nodes on one side of the
     start have I = 0 (or no fit), the nodes beyond them are not computed and left out of the
     grid (I = 0 there too: this assumes that the ridge does not come back into the support
@@ -589,16 +611,24 @@ def sample_slices(lnl, fit_at, nodes, start, priors, limits, settings, edge, che
             can_run=None if support is None else can_run)
         at = np.array(start, float)
         at[N] = n
+        # the fit is a point of the slice (inside the support), so its ln L is reachable
+        best = float(np.max(res["logl"]))
+        missed = ((support is None or support.contains(fit.theta))
+                  and best < fit.lnl - MISS_DROP)
+        if missed:
+            log.warning("slice n = %.4g: its best sample lies %.4g below its fit inside the "
+                        "prior's support: the sampler missed the fit's peak, and its ln I "
+                        "(a lower bound) is left out of the n marginal", n, fit.lnl - best)
         s = Slice(n, "sampled", profile_lnl=float(fit.lnl),
                   ln_int_l=float(res["logz"][-1] + run_box.log_volume),
                   error=float(res["logzerr"][-1]), theta=run_box.theta(res["samples"]),
                   weights=weights_of(res), logl=np.asarray(res["logl"]),
                   calls=int(sum(r["n_likelihood_calls"] for r in rounds)),
-                  rounds=len(rounds), contained=not rounds[-1]["touched"], theta_fit=fit.theta,
-                  holds_start=int(run_box.contains(at)))
+                  rounds=len(rounds), contained=not (rounds[-1]["touched"] or missed),
+                  theta_fit=fit.theta, holds_start=int(run_box.contains(at)), missed=missed)
         log.info("slice n = %.4g: profile ln L %.3f, ln I %.3f +- %.3f, %d calls in %d "
                  "round(s)%s%s", n, s.profile_lnl, s.ln_int_l, s.error, s.calls, s.rounds,
-                 "" if s.contained else ", still touching its box",
+                 ", still touching its box" if rounds[-1]["touched"] else "",
                  f"; its box does not hold the start: {run_box.missed(at)}"
                  if n == start[N] and not s.holds_start else "")
         return s
@@ -685,7 +715,8 @@ def sample_slices(lnl, fit_at, nodes, start, priors, limits, settings, edge, che
     left = cells_in_doubt(done, max_spread)
     for measured, why in ((True, f"at the finest spacing ({floor:.4g})"),
                           (False, f"at the finest spacing ({floor:.4g}) next to a slice still "
-                                  "touching its box (ln I a lower bound there)")):
+                                  "touching its box or that missed its fit's peak (ln I a "
+                                  "lower bound there)")):
         cells = [f"[{a.n:.5g}, {b.n:.5g}] {v:.3g}" for v, a, b, m in left if m == measured]
         if cells:
             log.warning("cells of n %s with more of the n marginal's mass in doubt than %.3g: "
@@ -735,11 +766,11 @@ def along_ridge(x, ridge, k, theta, rng):
 
 def combine(slices, rng=None, support=None):
     """The ``Mixture`` of the sampled slices with the trapezoid weights (module docstring).
-    Nodes whose fit failed or that were not computed are left out of the grid; nodes outside
-    the support count with I = 0. With ``rng`` the samples are moved ``along_ridge`` to
+    Nodes whose fit failed, that were not computed or whose slice missed its fit's peak are
+    left out of the grid (``marginal_nodes``); nodes outside the support count with I = 0. With ``rng`` the samples are moved ``along_ridge`` to
     continuous n, taken into the period of each azimuth ``support`` (a ``sampling.Box``)
     spans in full, and those the move takes outside the support are dropped."""
-    kept = [s for s in slices if s.status in GRID]
+    kept = marginal_nodes(slices)
     if len(kept) < 2 or not any(s.status == "sampled" for s in kept):
         raise ValueError("no n marginal: it needs 2 nodes of the grid, one of them sampled")
     x = np.array([s.n for s in kept])
@@ -791,6 +822,10 @@ def slices_dataset(slices, mix, attrs, seed=0, draws=2000):
          "node_calls": ("node", [s.calls for s in slices], one),
          "node_rounds": ("node", [s.rounds for s in slices], one),
          "node_contained": ("node", np.array([s.contained for s in slices], np.int8), one),
+         "node_missed": ("node", np.array([s.missed for s in slices], np.int8),
+                         dict(one, long_name="the slice's best sample lies more than "
+                              f"{MISS_DROP:g} below its fit inside the support: left out of "
+                              "the n marginal")),
          "node_box_holds_start": ("node", np.array([s.holds_start for s in slices], np.int8),
                                   dict(one, long_name="the node's last box holds the start "
                                        "(the truth) moved to this n: 1, 0, or -1 not sampled")),

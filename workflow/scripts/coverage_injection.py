@@ -17,8 +17,8 @@ from emrigas.io import rule_logging, write_netcdf
 from emrigas.likelihood import case_likelihood_from_files
 from emrigas.parameters import INDEX, PARAMETERS, physical_limits
 from emrigas.sampling import job_identity
-from emrigas.slices import (CENTRE_DROP, GRID, REFIT_DROP, case_fit_at, cdf_on_grid,
-                            cell_spread, combine, sample_slices, slices_dataset)
+from emrigas.slices import (CENTRE_DROP, REFIT_DROP, case_fit_at, cdf_on_grid, cell_spread,
+                            combine, marginal_nodes, sample_slices, slices_dataset)
 
 sm = snakemake  # noqa: F821
 log = rule_logging(sm)
@@ -66,7 +66,7 @@ slices = sample_slices(like.fast, fit_at, nodes, truth, priors, limits, settings
                        centre_drop=CENTRE_DROP, log=log)
 mix = combine(slices, rng=np.random.default_rng([cov["seed"], index, 2]), support=box)
 u = truth_quantiles(mix.theta, mix.weights, truth)
-grid_n, grid_ln_i = zip(*[(s.n, s.ln_int_l) for s in slices if s.status in GRID])
+grid_n, grid_ln_i = zip(*[(s.n, s.ln_int_l) for s in marginal_nodes(slices)])
 u[N] = cdf_on_grid(grid_n, grid_ln_i, truth[N])
 in_doubt = float(np.sum(cell_spread(grid_n, grid_ln_i)))
 at_truth = [s for s in slices if s.n == truth[N]]
