@@ -420,6 +420,7 @@ def test_noise_study_and_coverage_targets_run(test_dag):
         v = pp["truth_lnl_quantile"].values
         assert v.shape == (2,) and np.all((v >= 0) & (v <= 1))
         in_box = pp["truth_in_its_node_box"].values
+        lower_bounds = pp["slices_touching"].values + pp["slices_missed"].values
     for index in (0, 1):  # sliced in n: the truth's n is a node, sampled, inside the box
         with xr.open_dataset(work / f"results/coverage/injections/{index}.nc") as inj:
             at_truth = inj["node_n"].values == inj["injection"].sel(parameter="n").values
@@ -427,6 +428,9 @@ def test_noise_study_and_coverage_targets_run(test_dag):
             # whether that slice's box held the truth, recorded per node and in pp.nc
             assert inj["node_box_holds_start"].values[at_truth].tolist() == [in_box[index]]
             assert in_box[index] in (0, 1)
+            # pp.nc's count of slices whose ln I is a lower bound (touching or missed)
+            sampled = inj["node_status"].values == "sampled"
+            assert lower_bounds[index] == np.sum(sampled & (inj["node_contained"].values == 0))
             assert np.all((inj["samples"] >= inj["prior_lower"])
                           & (inj["samples"] <= inj["prior_upper"]))
     assert (work / "results/coverage/pp.png").stat().st_size > 10_000

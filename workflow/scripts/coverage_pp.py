@@ -15,6 +15,7 @@ sm = snakemake  # noqa: F821
 log = rule_logging(sm)
 
 quantiles, lnl_quantiles, truths, snr, calls, below, in_box, doubt = ([] for _ in range(8))
+missed, touching = [], []  # slices per injection whose ln I is a lower bound, by cause
 for path in sm.input.injections:
     with xr.open_dataset(path) as ds:
         names = [str(n) for n in ds["parameter"].values]
@@ -26,6 +27,10 @@ for path in sm.input.injections:
         below.append(ds["prior_draw_lnl_below_best"].values)
         in_box.append(int(ds.attrs["truth_in_its_node_box"]))
         doubt.append(float(ds.attrs["n_mass_in_doubt"]))
+        sampled = ds["node_status"].values == "sampled"
+        missed.append(int(np.sum(sampled & (ds["node_missed"].values == 1))))
+        touching.append(int(np.sum(sampled & (ds["node_contained"].values == 0)
+                                   & (ds["node_missed"].values == 0))))
 q, v = np.array(quantiles), np.array(lnl_quantiles)
 p, combined = ks_pvalues(q)
 p_lnl = float(ks_pvalues(v[:, None])[0][0])
@@ -36,6 +41,8 @@ share = np.array([np.mean(b < 12.0) for b in below])
 outside = [k for k, b in enumerate(in_box) if b != 1]
 log.info("injections whose slice at the true n was not sampled in a box holding the truth: "
          "%d %s", len(outside), outside)
+log.info("slices still touching their boxes per injection: %s; slices whose sampler missed "
+         "their fit's peak (left out of the n marginal): %s", touching, missed)
 log.info("prior draws with ln L within 12 of the best posterior sample: median share %.2g over "
          "injections (max %.2g); median ln L deficit of a draw %.3g", np.median(share),
          share.max(), np.median([np.median(b) for b in below]))
@@ -57,6 +64,12 @@ ds = xr.Dataset(
          "units": "1", "long_name": "share of the n marginal's mass in cells that the trapezoid "
          "and log-linear rules integrate differently (emrigas.slices.cell_spread, summed): "
          "the scale of u(n)'s error from the n grid"}),
+     "slices_touching": ("injection", touching, {
+         "units": "1", "long_name": "sampled slices still touching their boxes (ln I a lower "
+         "bound)"}),
+     "slices_missed": ("injection", missed, {
+         "units": "1", "long_name": "sampled slices whose best sample lies more than "
+         "emrigas.slices.MISS_DROP below their fit inside the box (left out of the n marginal)"}),
      "ks_pvalue": ("parameter", p, {"units": "1", "long_name": "KS test against U[0, 1]"}),
      "truth_lnl_quantile": ("injection", v, {"units": "1", "long_name":
                             "posterior mass with ln L below the truth's (emrigas.coverage)"})},
