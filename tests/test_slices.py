@@ -765,10 +765,10 @@ def test_a_node_whose_direct_search_fails_is_walked_to_from_the_nearest_recentre
     must get the analytic constrained maximum as their fit, and 1.3 the support's analytic ln I
     (a 2-d quadrature of theta_0 and theta_1 over the support). (At 1.1, where the support
     cuts theta_1's valley too, 100 live points put ln I 1.7 above the quadrature, 4.5 errors:
-    the bias at few live points of docs/physics.md section 14, not checked here.) Fails (each checked) if the walks are not tried, or only between
-    recentred nodes, if the finest spacing is taken as twice what it is (no neighbour of 1.3
-    lies beyond it), if the node above is walked from first, or if a walk's point is not
-    kept."""
+    the bias at few live points of docs/physics.md section 14, not checked here.) Fails (each
+    checked) if the walks are not tried, or only between recentred nodes, if the finest
+    spacing is taken as twice what it is (no neighbour of 1.3 lies beyond it), if the node
+    above is walked from first, or if a walk's point is not kept."""
     from scipy.integrate import quad
 
     from emrigas import slices

@@ -767,9 +767,10 @@ def along_ridge(x, ridge, k, theta, rng):
 def combine(slices, rng=None, support=None):
     """The ``Mixture`` of the sampled slices with the trapezoid weights (module docstring).
     Nodes whose fit failed, that were not computed or whose slice missed its fit's peak are
-    left out of the grid (``marginal_nodes``); nodes outside the support count with I = 0. With ``rng`` the samples are moved ``along_ridge`` to
-    continuous n, taken into the period of each azimuth ``support`` (a ``sampling.Box``)
-    spans in full, and those the move takes outside the support are dropped."""
+    left out of the grid (``marginal_nodes``); nodes outside the support count with I = 0.
+    With ``rng`` the samples are moved ``along_ridge`` to continuous n, taken into the period
+    of each azimuth ``support`` (a ``sampling.Box``) spans in full, and those the move takes
+    outside the support are dropped."""
     kept = marginal_nodes(slices)
     if len(kept) < 2 or not any(s.status == "sampled" for s in kept):
         raise ValueError("no n marginal: it needs 2 nodes of the grid, one of them sampled")
