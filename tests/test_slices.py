@@ -844,8 +844,9 @@ def test_a_slice_whose_sampler_misses_its_fit_s_peak_is_left_out_of_the_n_margin
     fits). Fails (each checked) if the best sample is not compared with the fit, if the
     threshold is so tight that slices which find their peaks are flagged (at 100 live points
     their best samples lie about 0.9 below their fits: a threshold of 0.5 fails), or if
-    ``combine`` keeps the missed node (ln int L then 0.69 lower: the dip)."""
-    from emrigas.slices import slices_dataset
+    ``combine`` keeps the missed node (ln int L then 0.69 lower: the dip), or if a run
+    stopped by the call cap is flagged too."""
+    from emrigas.slices import MISS_DROP, slices_dataset
 
     start = exact_fit(1.5, []).theta
     with caplog.at_level(logging.INFO, logger="emrigas.slices"):
@@ -868,3 +869,9 @@ def test_a_slice_whose_sampler_misses_its_fit_s_peak_is_left_out_of_the_n_margin
     assert np.all(mix.theta[:, N] != 1.5)
     ds = slices_dataset(done, mix, {}, draws=10)
     assert ds["node_missed"].values.tolist() == [0, 1, 0]
+    # a run stopped by the call cap is not converged (and warns so), missed or not: the DAG
+    # smoke test's 20000-call slices fell below their fits by 119 and left no n marginal
+    capped, = sample_slices(lnl_spiked, exact_fit, [1.0], start, {"default_width_sigma": 8.0},
+                            LIMITS, dict(SETTINGS, maxcall=2000), EDGE, tmp_path / "capped",
+                            {"test": "capped"})
+    assert capped.profile_lnl - np.max(capped.logl) > MISS_DROP and not capped.missed

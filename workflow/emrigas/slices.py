@@ -192,8 +192,8 @@ class Slice:
     whether its last round was contained, and whether its last box held the start moved to
     this n (1 or 0; -1 where not sampled): at the true n of an injection a box without the
     truth pins the truth's quantiles at 0 or 1. ``missed``: its best sample lies more than
-    MISS_DROP below its fit inside the support (then ``contained`` is False too: its ln I is
-    a lower bound, as where the posterior still touches its box)."""
+    MISS_DROP below its fit inside the support, its last run converged (then ``contained`` is
+    False too: its ln I is a lower bound, as where the posterior still touches its box)."""
 
     n: float
     status: str  # 'sampled', 'outside the support', 'fit failed' or 'not computed'
@@ -485,8 +485,8 @@ def sample_slices(lnl, fit_at, nodes, start, priors, limits, settings, edge, che
     is a lower bound, which a node between measures and nothing else does (injection 4 at
     6bbbc39 left 0.37 of its n mass in doubt beside such a slice), and a chase after a slice
     that failed ends at the finest spacing, ``refine`` nodes later. A slice whose best sample
-    lies more than MISS_DROP below its fit inside the support (the sampler missed the fit's
-    peak) counts as such a lower bound here, and is left out of the n marginal
+    lies more than MISS_DROP below its fit inside the support after a converged run (the
+    sampler missed the fit's peak) counts as such a lower bound here, and is left out of the n marginal
     (``marginal_nodes``).
     With ``stop_outside``, once that many consecutive nodes on one side of the
     start have I = 0 (or no fit), the nodes beyond them are not computed and left out of the
@@ -611,10 +611,11 @@ def sample_slices(lnl, fit_at, nodes, start, priors, limits, settings, edge, che
             can_run=None if support is None else can_run)
         at = np.array(start, float)
         at[N] = n
-        # the fit is a point of the slice (inside the support), so its ln L is reachable
+        # the fit is a point of the slice (inside the support), so its ln L is reachable; a
+        # run stopped by the call cap is not converged anyway (and says so)
         best = float(np.max(res["logl"]))
         missed = ((support is None or support.contains(fit.theta))
-                  and best < fit.lnl - MISS_DROP)
+                  and not rounds[-1]["stopped_by_maxcall"] and best < fit.lnl - MISS_DROP)
         if missed:
             log.warning("slice n = %.4g: its best sample lies %.4g below its fit inside the "
                         "prior's support: the sampler missed the fit's peak, and its ln I "
@@ -773,7 +774,9 @@ def combine(slices, rng=None, support=None):
     outside the support are dropped."""
     kept = marginal_nodes(slices)
     if len(kept) < 2 or not any(s.status == "sampled" for s in kept):
-        raise ValueError("no n marginal: it needs 2 nodes of the grid, one of them sampled")
+        missed = [f"{s.n:.5g}" for s in slices if s.missed]
+        raise ValueError("no n marginal: it needs 2 nodes of the grid, one of them sampled"
+                         + (f" (left out as missed: n = {', '.join(missed)})" if missed else ""))
     x = np.array([s.n for s in kept])
     ln_i = np.array([s.ln_int_l for s in kept])
     ln_total, err, quantiles = marginal_on_grid(x, ln_i, [s.error for s in kept])
