@@ -875,3 +875,43 @@ def test_a_slice_whose_sampler_misses_its_fit_s_peak_is_left_out_of_the_n_margin
                             LIMITS, dict(SETTINGS, maxcall=2000), EDGE, tmp_path / "capped",
                             {"test": "capped"})
     assert capped.profile_lnl - np.max(capped.logl) > MISS_DROP and not capped.missed
+
+
+def misjudged_valley_fit(n, starts):  # module level: dynesty's checkpoints pickle it
+    """``valley_fit`` whose box basis takes theta_2's width 100 times too narrow (the fit's
+    Fisher matrix misjudging L far from the fit)."""
+    fit = valley_fit(n, starts)
+    fit.basis[OTHERS[2], 2] *= 0.01
+    return fit
+
+
+def test_a_recentred_slice_takes_its_box_basis_at_the_support_s_point(tmp_path, caplog):
+    """The valley's slice at n = 1.5, its fit outside the support, with a fit whose box basis
+    has theta_2 100 times too narrow: about the support's point, a box in that basis holds
+    +-0.08 of theta_2's widths, and widened twice per run for 3 runs it still cuts theta_2's
+    Gaussian (measured: ln I 1.0 low, still touching). Given
+    ``basis_at`` (the valley's widths at the point, as ``case_basis_at`` gives the Fisher
+    matrix's there), the slice must be sampled in that basis: contained, and ln I the
+    analytic integral over the support. Fails (each checked) if the recentred slice keeps
+    the fit's basis, or if basis_at is asked at the fit instead of the point."""
+    support = valley_support(1.5)
+    start = valley_fit(1.5, []).theta
+    start[OTHERS[0]] += 2.1 * VALLEY_WIDTH
+    asked = []
+
+    def basis_at(theta, free):
+        asked.append(np.array(theta))
+        return valley_fit(1.5, []).basis[:, :len(free)]
+
+    with caplog.at_level(logging.INFO, logger="emrigas.slices"):
+        s, = sample_slices(lnl_valley, misjudged_valley_fit, [1.5], start,
+                           {"default_width_sigma": 8.0}, LIMITS, dict(SETTINGS, nlive=200), EDGE,
+                           tmp_path, {"test": "basis"}, support=support,
+                           centre_drop=CENTRE_DROP, basis_at=basis_at)
+    want = (ln_g(1.5) + np.sum(np.log(np.sqrt(2 * np.pi) * valley_widths(1.5)))
+            + np.log(norm.cdf(2.2) - norm.cdf(2.0)))
+    assert len(asked) == 1 and support.contains(asked[0])
+    assert np.array_equal(asked[0], s.theta_fit)
+    assert s.status == "sampled" and s.contained
+    assert abs(s.ln_int_l - want) < 3 * s.error + 0.3
+    assert "2 below, in that point's basis" in caplog.text

@@ -185,6 +185,26 @@ def case_fit_at(case_like, explicit, limits, box_floor, refit_drop=None, log=Non
     return fit_at
 
 
+def case_basis_at(case_like, limits, box_floor):
+    """``basis_at(theta, free)`` for ``sample_slices``: the box basis (12 x len(free),
+    ``sampling.scaled_basis``) of the torque template's Fisher matrix over the parameter
+    indices ``free`` at theta (``fisher.fisher_matrix``, the template's alone, whatever the
+    data) and of ``case_like.fast``'s line widths there, as ``case_fit_at`` makes it at a fit.
+    Raises SliceFitError where the Fisher matrix has a direction without curvature."""
+    from .fisher import FisherError, fisher_matrix, line_widths
+
+    def basis_at(theta, free):
+        try:
+            fisher = fisher_matrix(case_like, theta, free, limits)
+        except FisherError as err:
+            raise SliceFitError(str(err)) from err
+        embed = np.zeros((len(PARAMETERS), len(free)))
+        embed[list(free), np.arange(len(free))] = 1.0
+        widths = line_widths(case_like.fast, theta, embed @ fisher.white_basis)
+        return scaled_basis(free, fisher.white_basis, widths, box_floor)
+    return basis_at
+
+
 @dataclass
 class Slice:
     """One node: n, why it holds what it holds, the fit's ln L, ln I = ln int L dtheta' over
@@ -440,7 +460,7 @@ def cells_in_doubt(slices, max_spread):
 
 def sample_slices(lnl, fit_at, nodes, start, priors, limits, settings, edge, checkpoint_dir,
                   identity, seed=0, support=None, refine=0, stop_outside=None,
-                  max_spread=None, centre_drop=None, log=None):
+                  max_spread=None, centre_drop=None, basis_at=None, log=None):
     """``Slice`` at each of ``nodes`` (values of n), in increasing n, computed in
     ``node_order`` from ``start``'s n: ``fit_at(n, starts)`` (a ``SliceFit``;
     ``case_fit_at``) from ``start`` (12-vector) and from the nearest fit already made, each
@@ -452,7 +472,14 @@ def sample_slices(lnl, fit_at, nodes, start, priors, limits, settings, edge, che
     ``support`` (a ``sampling.Box``): ln L is -inf outside it. With ``centre_drop`` (the
     coverage test's CENTRE_DROP), a slice whose fit lies outside it is centred on the
     support's highest point found at its n where that lies within ``centre_drop`` of the fit
-    (``fit_in_support``; that point is then the slice's fit). A slice whose fit lies outside
+    (``fit_in_support``; that point is then the slice's fit), and given ``basis_at``
+    (``case_basis_at``) its box takes the basis of the Fisher matrix and line widths at that
+    point in place of the fit's: the fit's Fisher matrix describes L about the fit, and the
+    point can lie hundreds of its widths away along a direction where ln L is far from
+    quadratic (coverage injection 4, 2026-12-25: the slices at n = 4 and 4.098, still touching
+    their boxes about the fits' basis when the widened boxes held too little of the prior's
+    box for dynesty to start, were contained after 3 and 4 runs in the point's basis, their
+    ln I 2.5 and 1.1 higher). A slice whose fit lies outside
     and whose box has none of 2000 test points inside has I = 0. Where the
     support's cross-section at n (``cross_section``) is the smaller box, the slice is sampled
     in it instead (a weak signal, whose fit's box is wider than the prior), and so is the
@@ -543,10 +570,16 @@ def sample_slices(lnl, fit_at, nodes, start, priors, limits, settings, edge, che
                      "none" if found is None else f"{fit.lnl - found[1]:.4g} below it")
             return fit
         recentred.append((n, fit.theta, found[0]))
+        basis, why = fit.basis, "the fit's"
+        if basis_at is not None:
+            try:
+                basis, why = basis_at(found[0], fit.free), "that point's"
+            except SliceFitError as err:
+                why = f"the fit's (none at that point: {err})"
         log.info("slice n = %.4g: its fit (ln L %.3f) lies outside the prior's support; its box "
-                 "is centred on the highest point found inside, %.4g below", n, fit.lnl,
-                 fit.lnl - found[1])
-        return replace(fit, theta=found[0], lnl=found[1])
+                 "is centred on the highest point found inside, %.4g below, in %s basis", n,
+                 fit.lnl, fit.lnl - found[1], why)
+        return replace(fit, theta=found[0], lnl=found[1], basis=basis)
 
     def probe(n):
         """(fit, box, whether the box meets the support, whether to run the pilot) at n;

@@ -17,8 +17,9 @@ from emrigas.io import rule_logging, write_netcdf
 from emrigas.likelihood import case_likelihood_from_files
 from emrigas.parameters import INDEX, PARAMETERS, physical_limits
 from emrigas.sampling import job_identity
-from emrigas.slices import (CENTRE_DROP, REFIT_DROP, case_fit_at, cdf_on_grid, cell_spread,
-                            combine, marginal_nodes, sample_slices, slices_dataset)
+from emrigas.slices import (CENTRE_DROP, REFIT_DROP, case_basis_at, case_fit_at, cdf_on_grid,
+                            cell_spread, combine, marginal_nodes, sample_slices,
+                            slices_dataset)
 
 sm = snakemake  # noqa: F821
 log = rule_logging(sm)
@@ -63,7 +64,8 @@ slices = sample_slices(like.fast, fit_at, nodes, truth, priors, limits, settings
                        edge, sm.params.checkpoints, identity, seed=index,
                        support=box, refine=cov["support_bisections"],
                        stop_outside=cov["stop_outside"], max_spread=cov["max_cell_spread"],
-                       centre_drop=CENTRE_DROP, log=log)
+                       centre_drop=CENTRE_DROP,
+                       basis_at=case_basis_at(like, limits, sm.params.box_floor), log=log)
 mix = combine(slices, rng=np.random.default_rng([cov["seed"], index, 2]), support=box)
 u = truth_quantiles(mix.theta, mix.weights, truth)
 grid_n, grid_ln_i = zip(*[(s.n, s.ln_int_l) for s in marginal_nodes(slices)])
