@@ -71,6 +71,7 @@ CENTRE_DROP = 100.0
 # between n = 5.25 and 5.3125, where the direct searches at 5.3125-5.5 ended 472-1.03e4 below
 # the fits, but a scratch walk from n = 5 in steps of 1/16 (2026-12-25) found points within
 # 1.9 of the fits at every step up to 5.5 but 5.375 (895 below), and none at 5.5625.
+
 # ln L below a slice's fit, the fit inside the prior's support, at which the slice's best
 # sample shows that the sampler missed the fit's peak: its ln I is then a lower bound that
 # says nothing, and the n marginal leaves it out (``marginal_nodes``). Coverage injection 4's
@@ -479,12 +480,12 @@ def sample_slices(lnl, fit_at, nodes, start, priors, limits, settings, edge, che
     quadratic (coverage injection 4, 2026-12-25: the slices at n = 4 and 4.098, still touching
     their boxes about the fits' basis when the widened boxes held too little of the prior's
     box for dynesty to start, were contained after 3 and 4 runs in the point's basis, their
-    ln I 2.5 and 1.1 higher). A slice whose fit lies outside
-    and whose box has none of 2000 test points inside has I = 0. Where the
-    support's cross-section at n (``cross_section``) is the smaller box, the slice is sampled
-    in it instead (a weak signal, whose fit's box is wider than the prior), and so is the
-    start's own slice when its fit's box misses the support (a weak signal's fit can leave
-    the prior; the start, inside it, shows the slice is not empty). A slice whose fit lies
+    ln I 2.5 and 1.1 higher). A slice whose fit lies outside and whose box has none of 2000
+    test points inside has I = 0. Where the support's cross-section at n (``cross_section``)
+    is the smaller box, the slice is sampled in it instead (a weak signal, whose fit's box is
+    wider than the prior), and so is the start's own slice when its fit's box misses the
+    support (a weak signal's fit can leave the prior; the start, inside it, shows the slice
+    is not empty). A slice whose fit lies
     near the support's faces, with its box reaching far beyond them, runs no pilot where so
     little of the pilot's widened box lies inside the support that dynesty would need more
     than a third of its starting draws (``can_start``), and is sampled in the cross-section
@@ -513,8 +514,8 @@ def sample_slices(lnl, fit_at, nodes, start, priors, limits, settings, edge, che
     6bbbc39 left 0.37 of its n mass in doubt beside such a slice), and a chase after a slice
     that failed ends at the finest spacing, ``refine`` nodes later. A slice whose best sample
     lies more than MISS_DROP below its fit inside the support after a converged run (the
-    sampler missed the fit's peak) counts as such a lower bound here, and is left out of the n marginal
-    (``marginal_nodes``).
+    sampler missed the fit's peak) counts as such a lower bound here, and is left out of the
+    n marginal (``marginal_nodes``).
     With ``stop_outside``, once that many consecutive nodes on one side of the
     start have I = 0 (or no fit), the nodes beyond them are not computed and left out of the
     grid (I = 0 there too: this assumes that the ridge does not come back into the support
