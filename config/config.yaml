@@ -62,8 +62,9 @@ torque_tables:
 # envelope integrals carry 1 - chi^2, the chi-weighted samples are summed exactly with the FFT's
 # lag kernel (docs/physics.md section 7). Case 1, 40 points of the torque posterior and twice as
 # far out, against the exact FFT: 0.002-0.20 off without the window (following the templates'
-# plunge offset, up to 56 s), within 0.013 with it where ln L > -200. The window's ~60 samples
-# per call at 10 s cost case 1's fast ln L about 13 us of its ~67.
+# plunge offset, up to 56 s), within 0.013 with it where ln L > -200. The template's samples in
+# the window (31 at 10 s, 2.9 Newton steps each) cost case 1's fast ln L 10.3 us of its 48 at
+# baf9b4a (ablated side by side; README, Benchmarks).
 waveform:
   dt_s: 10.0
   noise_curve: scird

@@ -3,7 +3,8 @@
 #     snakemake --profile profiles/slurm
 # Jobs go to the cluster's default partition without an account; if yours needs them, add
 #     --default-resources slurm_account=<account> slurm_partition=<partition>
-# Tested end to end on a single-node SLURM 22.05 (tests/test_slurm.py, README "Cluster").
+# Tested end to end on a single-node SLURM 22.05 (tests/test_slurm.py; README, "Running on a
+# cluster").
 executor: slurm
 jobs: 50                 # jobs queued at once
 latency-wait: 60         # shared filesystems can lag behind the job's end
