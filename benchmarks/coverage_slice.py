@@ -6,7 +6,10 @@ The injection is rebuilt from the workflow's own files: `results/coverage/inject
 (its truth and noise seed) and the coverage case's fit, trajectory and distance. The rebuild
 is checked against the file: the same ln L at the truth, and the same coverage box. Its slice
 at the true n is then the fit with n held there and the workflow's procedure (pilot, edge
-test: ``slices.sample_slices`` on that one node, with the box as support), once per setting.
+test with the coverage test's max_rounds, recentring: ``slices.sample_slices`` on that one
+node, with the box as support), once per setting, in the job's pinned kernels (it restarts
+itself with them). Its sampler's seed is (index + ``--seed``) x 1009, where the rule's slice
+had index x 1009 + k, k its node's place on the rule's grid: another random run of the slice.
 
 Run: `python benchmarks/coverage_slice.py --index 2 --runs 8:100:8 16:100:8 8:600:8 [--seed 0]
 [--cpu 1] [--line 21] [--face-starts 100:10 1000:20] [--fits K]`. With `--fits K` it makes,
@@ -33,7 +36,9 @@ workflow's face test.
 
 import argparse
 import json
+import logging
 import os
+import sys
 import tempfile
 import time
 from pathlib import Path
@@ -75,6 +80,12 @@ def main():
     path = ROOT / f"results/coverage/injections/{args.index}.nc"
     if not path.exists():
         parser.error(f"{path} is missing: run `snakemake {path.relative_to(ROOT)}` first")
+    from emrigas.numerics import pinned_environment
+    # the kernels and the one BLAS thread the rule's job ran with (the Snakefile pins them;
+    # otherwise a fit's last bits, and with them every slice, re-roll: README, Reproducibility)
+    pins = dict(pinned_environment(), OPENBLAS_NUM_THREADS="1")
+    if any(os.environ.get(k) != v for k, v in pins.items()):  # numpy is loaded: start again
+        os.execve(sys.executable, [sys.executable, *sys.argv], dict(os.environ, **pins))
     if args.cpu is not None:
         os.sched_setaffinity(0, {args.cpu})
 
@@ -82,7 +93,8 @@ def main():
                                   truth_quantiles)
     from emrigas.likelihood import case_likelihood_from_files
     from emrigas.parameters import INDEX, PARAMETERS, physical_limits
-    from emrigas.slices import REFIT_DROP, case_fit_at, sample_slices
+    from emrigas.slices import (CENTRE_DROP, REFIT_DROP, case_basis_at, case_fit_at,
+                                sample_slices)
 
     n_index = INDEX["n"]
     cfg = yaml.safe_load((ROOT / "config/config.yaml").read_text())
@@ -133,15 +145,24 @@ def main():
     lower, upper = box.extent()
     priors = {k: v for k, v in spec.items() if k not in explicit and k != "n"}
     priors.update({k: [float(lower[INDEX[k]]), float(upper[INDEX[k]])] for k in explicit})
+    # as workflow/scripts/coverage_injection.py calls it (the coverage test's max_rounds, a
+    # slice whose fit lies outside the box recentred in the basis of the point it moves to);
+    # the seed differs from the rule's, whose slices are numbered on its grid of n
+    edge = dict(cfg["sampler"]["edge"], **{k: cov[k] for k in ("max_rounds",) if k in cov})
+    basis_at = case_basis_at(like, limits, cfg["sampler"]["box_floor"])
+    logging.basicConfig(level=logging.INFO, format="%(asctime)s %(message)s")  # to stderr
+    log = logging.getLogger("coverage_slice")
     for width, nlive, walks in runs:
         settings = {k: cfg["sampler"][k] for k in ("bound", "sample", "dlogz")}
+        settings.update({k: cov[k] for k in ("maxcall",) if k in cov})
         settings.update(nlive=nlive, walks=walks)
         t0 = time.perf_counter()
         with tempfile.TemporaryDirectory() as tmp:
             (s,) = sample_slices(like.fast, fit_at, np.array([truth[n_index]]), truth,
                                  dict(priors, default_width_sigma=width), limits, settings,
-                                 cfg["sampler"]["edge"], tmp, {"benchmark": args.index},
-                                 seed=args.index + args.seed, support=box)
+                                 edge, tmp, {"benchmark": args.index},
+                                 seed=args.index + args.seed, support=box,
+                                 centre_drop=CENTRE_DROP, basis_at=basis_at, log=log)
         out = {"index": args.index, "half_width_sigma": width, "nlive": nlive, "walks": walks,
                "seed": args.index + args.seed, "status": s.status,
                "wall_s": round(time.perf_counter() - t0, 1)}

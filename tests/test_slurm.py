@@ -1,14 +1,17 @@
 """The cluster path on a real (single-node, local) SLURM: opt-in, `pytest --run-slurm -m slurm`
 as root (tests/README.md). tests/slurm/start-local-slurm.sh installs and starts the cluster.
 
-1. `snakemake --profile profiles/slurm --configfile config/test.yaml` runs the whole DAG with
-   every job submitted through sbatch (one SLURM job per Snakemake job), and every netCDF
-   product equals, variable by variable, that of a local `--cores 2` run of the same config.
+1. `snakemake --profile profiles/slurm --configfile config/test.yaml all noise_study coverage`
+   runs the whole DAG and both opt-in targets with every job submitted through sbatch (one
+   SLURM job per Snakemake job, so one per coverage injection), and every netCDF product
+   equals, variable by variable, that of a local `--cores 2` run of the same targets.
 2. A running posterior job is cancelled with scancel: the profile's retry resubmits it, the
    resubmitted job resumes from its checkpoint and writes the samples and ln Z of an
    uninterrupted run.
 What fails: a resource or option the plugin rejects, a log path SLURM cannot write, a status
-query that loses finished jobs, a checkpoint that does not survive the requeue.
+query that loses finished jobs, a checkpoint that does not survive the requeue, a coverage
+injection that reads a path or state only the submitting process has, or is gathered into
+another job.
 """
 
 import os
@@ -57,7 +60,7 @@ def _same_data(a, b):
 
 
 def test_test_config_through_slurm_equals_a_local_run(cluster, tmp_path):
-    cfg = ["--configfile", "config/test.yaml"]
+    cfg = ["all", "noise_study", "coverage", "--configfile", "config/test.yaml"]
     local = _copy_workflow(_mkdir(tmp_path / "local"))
     _run(["--cores", "2"] + cfg, local, check=True)
     slurm = _copy_workflow(_mkdir(tmp_path / "slurm"))
@@ -71,6 +74,11 @@ def test_test_config_through_slurm_equals_a_local_run(cluster, tmp_path):
     squeue = subprocess.run(["squeue", "--states=all", "-h", "-o", "%T"], capture_output=True,
                             text=True, check=True).stdout.split()
     assert squeue.count("COMPLETED") >= submitted
+    test_cfg = yaml.safe_load((ROOT / "config/test.yaml").read_text())
+    n_injections = test_cfg["coverage"]["n_injections"]
+    # the plugin names each job's SLURM log after its rule and wildcards
+    injection_jobs = re.findall(r"SLURM jobid \d+ \(log: \S*/rule_coverage_injection/", res.stderr)
+    assert len(injection_jobs) == n_injections > 0
     products = sorted(p.relative_to(local) for p in (local / "results").rglob("*.nc"))
     assert products
     for rel in products:

@@ -40,7 +40,7 @@ set-resources:
     runtime: 240
     mem_mb: 4000
   coverage_injection:
-    runtime: 480         # 600 live points per slice: injection 0 took 39 min on the 2-core EPYC
+    runtime: 480         # 600 live points per slice: 23-72 min an injection on the 2-core EPYC
     mem_mb: 3000
   residual:
     runtime: 30
