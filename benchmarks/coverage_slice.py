@@ -146,8 +146,7 @@ def main():
     priors = {k: v for k, v in spec.items() if k not in explicit and k != "n"}
     priors.update({k: [float(lower[INDEX[k]]), float(upper[INDEX[k]])] for k in explicit})
     # as workflow/scripts/coverage_injection.py calls it (the coverage test's max_rounds, a
-    # slice whose fit lies outside the box recentred in the basis of the point it moves to);
-    # the seed differs from the rule's, whose slices are numbered on its grid of n
+    # slice whose fit lies outside the box recentred in the basis of the point it moves to)
     edge = dict(cfg["sampler"]["edge"], **{k: cov[k] for k in ("max_rounds",) if k in cov})
     basis_at = case_basis_at(like, limits, cfg["sampler"]["box_floor"])
     logging.basicConfig(level=logging.INFO, format="%(asctime)s %(message)s")  # to stderr
